@@ -9,6 +9,7 @@ A benchmark without results is listed with the command that produces them.
 
 from __future__ import annotations
 
+import importlib
 import math
 import sys
 
@@ -16,6 +17,22 @@ import _common as C
 
 VALIDATION = C.ROOT / "docs" / "validation.md"
 PERFORMANCE = C.ROOT / "docs" / "performance.md"
+
+#: Benchmarks whose report sections live in their own module ``report_<name>.py`` (one file per
+#: benchmark). Each module may define ``summary_rows(res) -> list[list[str]]`` (rows of the
+#: summary table: check, threshold, measured, met, section), ``validation_section(res) -> str``
+#: and ``performance_section(res) -> str``; ``res`` is the benchmark's JSON result or None.
+SECTION_MODULES = ["damage_bar", "griffith", "nonlocal_kernels", "heterogeneity_statistics"]
+
+
+def section_modules():
+    """(name, module, result) of every SECTION_MODULES entry whose module exists."""
+    found = []
+    for name in SECTION_MODULES:
+        if not (C.BENCH / f"report_{name}.py").exists():
+            continue
+        found.append((name, importlib.import_module(f"report_{name}"), C.read_result(name)))
+    return found
 
 
 # --------------------------------------------------------------------------- formatting
@@ -507,7 +524,7 @@ def early_time_oscillation(res: dict | None, convergence: dict | None = None) ->
     return "\n".join(out)
 
 
-def summary(tc, to, mc, osc, perf) -> str:
+def summary(tc, to, mc, osc, perf, extra=()) -> str:
     """The verdicts in one table, from whatever results exist."""
     rows = []
     degrees = ("0.2", "0.5", "0.8")
@@ -561,6 +578,9 @@ def summary(tc, to, mc, osc, perf) -> str:
                      f"MUMPS {e(worst['mumps'], 1)}, fieldsplit {e(worst['fieldsplit'], 1)}",
                      "yes" if all(c["passed"] for c in perf["consistency"]) else "**no**",
                      "[performance](performance.md)"])
+    for _, module, res in extra:
+        if res is not None and hasattr(module, "summary_rows"):
+            rows += module.summary_rows(res)
     if not rows:
         return ""
     return ("## Summary\n\n" + table(["check", "threshold", "measured", "met", "section"], rows,
@@ -570,13 +590,16 @@ def summary(tc, to, mc, osc, perf) -> str:
 def validation() -> str:
     tc, to = C.read_result("terzaghi_convergence"), C.read_result("terzaghi_time_order")
     mc, osc = C.read_result("mandel_convergence"), C.read_result("early_time_oscillation")
-    parts = [INTRO, summary(tc, to, mc, osc, C.read_result("solver_performance")),
+    extra = section_modules()
+    parts = [INTRO, summary(tc, to, mc, osc, C.read_result("solver_performance"), extra),
              terzaghi_convergence(C.read_result("terzaghi_convergence"),
                                   C.read_result("early_time_oscillation")),
              terzaghi_time_order(C.read_result("terzaghi_time_order")),
              mandel_convergence(C.read_result("mandel_convergence")),
              early_time_oscillation(C.read_result("early_time_oscillation"),
                                     C.read_result("terzaghi_convergence"))]
+    parts += [module.validation_section(res) for _, module, res in extra
+              if hasattr(module, "validation_section")]
     return "\n".join(parts)
 
 
@@ -672,6 +695,8 @@ def performance() -> str:
     else:
         out.append("*Not measured* (" + "; ".join(x["reason"] for x in res["skipped"]) + ").\n")
     out.append(performance_conclusion(res))
+    out += [module.performance_section(r) for _, module, r in section_modules()
+            if hasattr(module, "performance_section")]
     return "\n".join(out)
 
 
