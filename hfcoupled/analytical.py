@@ -23,6 +23,10 @@ Solutions
   Detournay (1988), *Int. J. Numer. Anal. Methods Geomech.* 12, 551-572, and
   Abousleiman et al. (1996), *Geotechnique* 46(2), 187-195 (isotropic case).
 
+* :func:`griffith_critical_stress`, :func:`centre_crack_width_factor` and
+  :func:`sneddon_opening` -- a straight crack of half-length a in an elastic plate (linear
+  elastic fracture mechanics: Griffith 1921, Sneddon 1946, Tada, Paris & Irwin 2000).
+
 Detournay & Cheng (1993), "Fundamentals of poroelasticity", in *Comprehensive Rock
 Engineering* vol. 2, ch. 5, is the source of the parameter relations and of c.
 """
@@ -505,3 +509,38 @@ class Mandel:
         nu, nu_u = self.poisson_ratio, self.undrained_poisson_ratio
         T = self.time_factor(t)
         return self.force / self.shear_modulus * (nu / 2.0 + (1.0 - nu_u) * self._time_sum(T))
+
+
+# --------------------------------------------------------------------------- fracture mechanics
+def griffith_critical_stress(plane_strain_modulus: float, energy_release_rate: float,
+                             half_length: float, width_factor: float = 1.0) -> float:
+    """Remote tension (Pa) at which a crack of half-length a (m) starts to grow (Griffith).
+
+    K_I = F σ sqrt(π a) reaches K_IC = sqrt(E' G_c) (Irwin), E' = E/(1 − ν²) (Pa), G_c in
+    J/m²; F = 1 in an infinite plate. By superposition, a uniform pressure on the crack faces
+    of an otherwise unloaded plate gives the same K_I, so this is also the critical pressure.
+    """
+    return math.sqrt(plane_strain_modulus * energy_release_rate / (math.pi * half_length)) \
+        / width_factor
+
+
+def centre_crack_width_factor(half_length: float, width: float) -> float:
+    """F = sqrt(sec(π a / W)) of a centre crack 2a in a strip of width W (Feddersen 1966).
+
+    Tada, Paris & Irwin (2000), *The Stress Analysis of Cracks Handbook*, p. 2.2: within 0.3 %
+    for a/W ≤ 0.35 of the strip with free sides under remote tension.
+    """
+    ratio = half_length / width
+    if not 0 <= ratio < 0.5:
+        raise ValueError(f"a/W = {ratio!r} must lie in [0, 0.5)")
+    return math.sqrt(1 / math.cos(math.pi * ratio))
+
+
+def sneddon_opening(x: ArrayLike, half_length: float, net_pressure: float,
+                    plane_strain_modulus: float) -> np.ndarray:
+    """Opening w(x) (m) of a crack −a < x < a under a uniform net pressure p (Pa), infinite
+    plate: w = 4 p a/E' sqrt(1 − x²/a²) (Sneddon 1946); zero outside the crack. Its area
+    is ∫ w dx = 2π p a²/E'."""
+    x = np.asarray(x, dtype=float)
+    inside = np.clip(1 - (x / half_length) ** 2, 0.0, None)
+    return 4 * net_pressure * half_length / plane_strain_modulus * np.sqrt(inside)

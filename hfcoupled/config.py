@@ -29,7 +29,7 @@ DAMAGE_FUNCTIONALS = ("AT1", "AT2")
 DAMAGE_SPLITS = ("volumetric_deviatoric", "spectral")
 HETEROGENEOUS_FIELDS = ("G_c", "T")
 HYDRAULIC_CONDITIONS = ("no_flow", "drained")
-BENCHMARKS = ("none", "terzaghi", "mandel")
+BENCHMARKS = ("none", "terzaghi", "mandel", "griffith")
 
 
 class CaseError(ValueError):
@@ -107,6 +107,12 @@ def _keys() -> list[Key]:
           derived=lambda c: min(c["domain.width"], c["domain.height"]) / 20),
         K("domain.structured", bool, False, "-", "true | false",
           "Structured (right-diagonal) triangles instead of gmsh's unstructured ones."),
+        K("domain.refinements", list, [], "m",
+          "array of tables {start = [x, y], end = [x, y], mesh_size, width}",
+          "Local refinement (unstructured meshes): triangles of size mesh_size (m) within width "
+          "(m) of the segment start–end, growing by 0.2 m per m of distance to "
+          "domain.mesh_size beyond; e.g. along the expected path of a fracture, where damage "
+          "needs h of a fraction of damage.length_scale."),
         # --- rock
         K("rock.young_modulus", float, 30e9, "Pa", "> 0", "Drained Young's modulus E.", _positive),
         K("rock.poisson_ratio", float, 0.25, "-", "-1 < value < 0.5",
@@ -168,6 +174,10 @@ def _keys() -> list[Key]:
         K("damage.max_iterations", int, 200, "-", ">= 1",
           "Most staggered (u, p_m) ↔ d iterations per step; more is a failed step "
           "(cut back).", lambda v: v >= 1),
+        K("damage.acceleration_depth", int, 3, "-", "0 <= value <= 10",
+          "Anderson acceleration of the staggered iterations: the number of previous "
+          "iterates combined (0: plain alternate minimisation). The convergence test "
+          "(damage.tolerance) is the same either way.", lambda v: 0 <= v <= 10),
         K("damage.linear_solver", str, "lu", "-", "lu | iterative",
           "Damage linear solves: MUMPS LU, or CG + GAMG for large meshes.",
           choices=("lu", "iterative")),
@@ -175,6 +185,21 @@ def _keys() -> list[Key]:
           "Cracks present at t = 0: straight segments given fully damaged, with the optimal "
           "damage profile of the functional across them (AT1: (1 − r/2ℓ)² for r < 2ℓ, AT2: "
           "exp(−r/ℓ)), also as the irreversibility bound."),
+        K("damage.crack_pressure", float, 0.0, "Pa", "any number",
+          "Uniform fluid pressure on the faces of the damaged band from t = 0+, as the work "
+          "−p ∫ u·∇d dx of the opening (Bourdin, Chukwudozie & Yoshioka 2012): a pressurised "
+          "crack without flow (Sneddon, Griffith)."),
+        K("damage.crack_pressure_rate", float, 0.0, "Pa/s", "any number",
+          "Rate of the crack pressure: p = crack_pressure + crack_pressure_rate · t."),
+        K("damage.max_crack_growth", float, 0.0, "m", ">= 0",
+          "Cap on the growth of the crack length in one step (0: none): a step that grows "
+          "more is cut back, down to time.dt_min. Resolves the load at which an unstable "
+          "crack runs to within a step of time.dt_min.", _nonnegative),
+        K("damage.stop_crack_length", float, 0.0, "m", ">= 0",
+          "End the run as soon as the crack length (damage functional) exceeds this, even "
+          "within the staggered iterations of a step (0: never). For load-controlled "
+          "propagation, which is unstable: the run stops at the load where the crack runs.",
+          _nonnegative),
         # --- heterogeneity
         K("heterogeneity.fields", list, [], "-", "array of names from G_c, T",
           "Properties drawn from a Weibull law around their nominal value (mean preserved): "
@@ -198,6 +223,10 @@ def _keys() -> list[Key]:
         K("time.dt_growth", float, 1.0, "-", "1 <= value <= 2",
           "Factor by which Δt grows each step (geometric stepping for consolidation).",
           lambda v: 1 <= v <= 2),
+        K("time.dt_min", float, _REQUIRED, "s", "> 0",
+          "Smallest step the cap on crack growth (damage.max_crack_growth) may cut back to; "
+          "a step of this size is accepted whatever the growth. Default: time.dt/256.",
+          _positive, derived=lambda c: c["time.dt"] / 256),
         K("time.dt_max", float, _REQUIRED, "s", "> 0", "Largest time step. Default: time.end.",
           _positive, derived=lambda c: c["time.end"]),
         K("time.scheme", str, "bdf2", "-", "backward_euler | bdf2",
@@ -236,6 +265,9 @@ def _keys() -> list[Key]:
             K(f"boundary.{side}.normal_stress", float, 0.0, "Pa", "any number",
               "traction: normal load added to the in-situ traction at t = 0+, compression "
               "positive."),
+            K(f"boundary.{side}.normal_stress_rate", float, 0.0, "Pa/s", "any number",
+              "traction: rate of the normal load, which is normal_stress + "
+              "normal_stress_rate · t."),
             K(f"boundary.{side}.shear_stress", float, 0.0, "Pa", "any number",
               "traction: tangential load, positive along the counter-clockwise tangent."),
             K(f"boundary.{side}.force", float, 0.0, "N/m", "any number",
@@ -422,6 +454,9 @@ def _cross_checks(case: Case) -> list[str]:
     if c["rock.compressive_strength"] <= c["rock.tensile_strength"]:
         errors.append(f"rock.compressive_strength = {c['rock.compressive_strength']!r} Pa is not "
                       f"allowed: must be > rock.tensile_strength = {c['rock.tensile_strength']!r} Pa")
+    if c["time.dt_min"] > c["time.dt"]:
+        errors.append(f"time.dt_min = {c['time.dt_min']!r} s is not allowed: must be <= "
+                      f"time.dt = {c['time.dt']!r} s")
     if c["time.dt"] > c["time.end"]:
         errors.append(f"time.dt = {c['time.dt']!r} s is not allowed: must be <= time.end = "
                       f"{c['time.end']!r} s")
@@ -434,6 +469,18 @@ def _cross_checks(case: Case) -> list[str]:
                       f"<= min(domain.width, domain.height)")
     errors += _check_profiles(c["output.profiles"], c["domain.width"], c["domain.height"])
     errors += _check_cracks(c["damage.initial_cracks"], c["domain.width"], c["domain.height"])
+    errors += _check_refinements(c)
+    for side in SIDES:
+        name = f"boundary.{side}.normal_stress_rate"
+        if c[name] != 0 and c[f"boundary.{side}.mechanical"] != "traction":
+            errors.append(f"{name} = {c[name]!r} Pa/s is not allowed with boundary.{side}."
+                          f"mechanical = {c[f'boundary.{side}.mechanical']!r}: only traction "
+                          "sides take a normal load")
+    for name in ("damage.crack_pressure", "damage.crack_pressure_rate",
+                 "damage.stop_crack_length", "damage.max_crack_growth"):
+        if c[name] != 0 and c["damage.model"] == "none":
+            errors.append(f"{name} = {c[name]!r} is not allowed with damage.model = 'none': "
+                          "it acts on the damage field")
     if (c["damage.initial_cracks"] and c["heterogeneity.fields"]
             and "damage.length_scale" not in case.explicit):
         errors.append("damage.initial_cracks with heterogeneity.fields needs damage.length_scale "
@@ -481,6 +528,37 @@ def _check_cracks(cracks: list, width: float, height: float) -> list[str]:
     return errors
 
 
+def _check_refinements(c: "Case") -> list[str]:
+    errors = []
+    width, height = c["domain.width"], c["domain.height"]
+    if c["domain.refinements"] and c["domain.structured"]:
+        errors.append("domain.refinements is not allowed with domain.structured = true: local "
+                      "refinement needs an unstructured (gmsh) mesh")
+    for i, band in enumerate(c["domain.refinements"]):
+        where = f"domain.refinements[{i}]"
+        if not isinstance(band, dict) or set(band) != {"start", "end", "mesh_size", "width"}:
+            errors.append(f"{where} = {band!r} is not allowed: must be a table "
+                          "{start = [x, y], end = [x, y], mesh_size, width}")
+            continue
+        for end in ("start", "end"):
+            point = band[end]
+            if not (isinstance(point, list) and len(point) == 2 and all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) for x in point)
+                    and 0 <= point[0] <= width and 0 <= point[1] <= height):
+                errors.append(f"{where}.{end} = {point!r} m is not allowed: must be [x, y] "
+                              f"inside [0, {width!r}] x [0, {height!r}]")
+        size = band["mesh_size"]
+        if (isinstance(size, bool) or not isinstance(size, (int, float))
+                or not 0 < size <= c["domain.mesh_size"]):
+            errors.append(f"{where}.mesh_size = {size!r} m is not allowed: must be a number in "
+                          f"(0, domain.mesh_size = {c['domain.mesh_size']!r}]")
+        if isinstance(band["width"], bool) or not isinstance(band["width"], (int, float)) \
+                or band["width"] < 0:
+            errors.append(f"{where}.width = {band['width']!r} m is not allowed: must be a "
+                          "number >= 0")
+    return errors
+
+
 def _check_profiles(profiles: list, width: float, height: float) -> list[str]:
     errors = []
     for i, profile in enumerate(profiles):
@@ -525,9 +603,16 @@ def _benchmark_checks(c: Case) -> list[str]:
                 "boundary.bottom.mechanical": "roller", "boundary.bottom.hydraulic": "no_flow",
                 "boundary.left.mechanical": "roller", "boundary.left.hydraulic": "no_flow",
                 "boundary.right.mechanical": "free", "boundary.right.hydraulic": "drained"}
+    elif bench == "griffith":
+        want = {"boundary.bottom.mechanical": "roller", "boundary.left.mechanical": "roller",
+                "boundary.right.mechanical": "free",
+                "boundary.top.mechanical": "free" if c["damage.crack_pressure_rate"] > 0
+                else "traction"}
     errors = [f"{name} = {c[name]!r} is not allowed with case.benchmark = {bench!r}: "
               f"the analytical solution needs {value!r}" for name, value in want.items()
               if c[name] != value]
+    if bench == "griffith":
+        errors += _griffith_checks(c)
     if bench != "none":
         for name in ("insitu.s_hmax", "insitu.s_hmin"):
             if c[name] != c["insitu.s_hmin"]:
@@ -540,6 +625,42 @@ def _benchmark_checks(c: Case) -> list[str]:
                 errors.append(f"boundary.{side}.pressure = {c[f'boundary.{side}.pressure']!r} Pa "
                               f"is not allowed with case.benchmark = {bench!r}: must equal "
                               "insitu.pore_pressure")
+    return errors
+
+
+def _griffith_checks(c: Case) -> list[str]:
+    """One straight horizontal crack, centred in x, under a rising tension or crack pressure."""
+    errors = []
+    if c["damage.model"] == "none":
+        errors.append("damage.model = 'none' is not allowed with case.benchmark = 'griffith': "
+                      "the crack is a damage band")
+    cracks = c["damage.initial_cracks"]
+    if len(cracks) != 1:
+        errors.append(f"damage.initial_cracks has {len(cracks)} cracks: case.benchmark = "
+                      "'griffith' needs exactly one")
+        return errors
+    (x0, y0), (x1, y1) = cracks[0]["start"], cracks[0]["end"]
+    width = c["domain.width"]
+    if y0 != y1:
+        errors.append(f"damage.initial_cracks[0] = {cracks[0]!r} is not allowed with "
+                      "case.benchmark = 'griffith': the crack must be horizontal (normal to "
+                      "the top load)")
+    if not math.isclose((x0 + x1) / 2, width / 2, rel_tol=1e-9):
+        errors.append(f"damage.initial_cracks[0] = {cracks[0]!r} is not allowed with "
+                      f"case.benchmark = 'griffith': it must be centred at x = {width / 2!r} "
+                      "(the width factor is that of a centre crack)")
+    if abs(x1 - x0) / 2 / width >= 0.35:
+        errors.append(f"damage.initial_cracks[0]: a/W = {abs(x1 - x0) / 2 / width:.3g} is not "
+                      "allowed with case.benchmark = 'griffith': must be < 0.35 (range of the "
+                      "width factor)")
+    pressure = c["damage.crack_pressure_rate"] > 0
+    tension = c["boundary.top.normal_stress_rate"] < 0
+    if pressure == tension or (tension and c["boundary.top.normal_stress"] > 0) or (
+            pressure and c["damage.crack_pressure"] < 0):
+        errors.append("case.benchmark = 'griffith' needs one rising load: either a tensile "
+                      "top traction (boundary.top.normal_stress_rate < 0, normal_stress <= 0) "
+                      "or a crack pressure (damage.crack_pressure_rate > 0, crack_pressure >= "
+                      "0), not both")
     return errors
 
 

@@ -163,10 +163,15 @@ class DamageField:
         self.upper.x.array[:] = 1.0
 
     def setup(self, model: DamageModel, driving_energy, linear_solver: str = "lu",
-              prefix: str = "damage_") -> None:
+              prefix: str = "damage_", load_energy=None) -> None:
+        """``driving_energy`` ψ⁺ (J/m³, UFL); ``load_energy`` (J/m³, UFL, optional): a density
+        of the potential of loads that depends on d, such as the crack pressure's."""
         self.model = model
         d, test = self.d, ufl.TestFunction(self.space)
-        energy = (model.degradation(d) * driving_energy + model.dissipation_density(d)) * ufl.dx
+        density = model.degradation(d) * driving_energy + model.dissipation_density(d)
+        if load_energy is not None:
+            density = density + load_energy
+        energy = density * ufl.dx
         residual = ufl.derivative(energy, d, test)
         options = {"snes_type": "vinewtonrsls", "snes_rtol": 1e-9, "snes_atol": 1e-10,
                    "snes_stol": 0.0, "snes_max_it": 50, "snes_error_if_not_converged": True}

@@ -78,6 +78,7 @@ class SideCondition:
 
     mechanical: str = "free"  # free | roller | fixed | traction | rigid_plate | displacement
     normal_stress: float = 0.0     # Pa, compression positive (traction)
+    normal_stress_rate: float = 0.0  # Pa/s (traction): N(t) = normal_stress + rate · t
     displacement_rate: float = 0.0  # m/s, outward normal (displacement)
     shear_stress: float = 0.0      # Pa, along the counter-clockwise tangent (traction)
     force: float = 0.0             # N/m, compression positive (rigid_plate)
@@ -94,6 +95,7 @@ class StepReport:
     newton_iterations: int = 1
     staggered_iterations: int = 0  # (u, p_m) ↔ d iterations (0: no damage)
     damage_iterations: int = 0     # damage SNES iterations, summed
+    stopped: bool = False          # the staggered loop ended early (damage.stop_crack_length)
 
 
 class Poroelasticity:
@@ -108,7 +110,8 @@ class Poroelasticity:
                  linear_solver: str = "mumps", rtol: float = 1e-10, max_iterations: int = 500,
                  options_prefix: str = "biot_", insitu_stress=((0.0, 0.0), (0.0, 0.0)),
                  damage_model=None, damage=None, newton_rtol: float = 1e-9,
-                 newton_max_iterations: int = 25):
+                 newton_max_iterations: int = 25, crack_pressure: float = 0.0,
+                 crack_pressure_rate: float = 0.0):
         self.domain, self.rock, self.sides = domain, rock, sides
         # Total in-situ stress σ_0 (Pa, tension positive) and the damage it may feel: with no
         # damage the problem is linear and σ_0, in equilibrium by itself, drops out.
@@ -142,6 +145,11 @@ class Poroelasticity:
         self.c1 = fem.Constant(msh, -1.0)
         self.c2 = fem.Constant(msh, 0.0)
         self.load_factor = fem.Constant(msh, 0.0)  # 0 before t = 0+, 1 after
+        self.time_value = fem.Constant(msh, 0.0)   # t (s) in time-dependent loads
+        # Uniform pressure on the faces of the damaged band (Pa): p(t) = p_0 + rate · t from 0+.
+        self._crack_pressure_law = (crack_pressure, crack_pressure_rate)
+        self.crack_pressure = fem.Constant(msh, 0.0)
+        self.has_crack_pressure = damage is not None and (crack_pressure or crack_pressure_rate)
 
         self._build_forms()
         self._build_boundary_conditions()
@@ -199,6 +207,21 @@ class Poroelasticity:
                                           r.poisson_ratio, m.split, m.compression_factor)
         return positive
 
+    def crack_pressure_work(self):
+        """p u·∇d (J/m³), whose integral is minus the work of the crack pressure on the opening.
+
+        The crack opening volume of a damage band is V = −∫ u·∇d dx (Bourdin, Chukwudozie &
+        Yoshioka 2012), so the potential of a pressure p on its faces is −p V; its variation
+        in u is the load on the faces, in d the pressure's push on the crack to grow.
+        """
+        u, _ = ufl.split(self.state)
+        return self.crack_pressure * ufl.inner(u, ufl.grad(self.damage))
+
+    @property
+    def crack_pressure_value(self) -> float:
+        """The crack pressure now (Pa)."""
+        return float(self.crack_pressure.value)
+
     def fluid_content(self, u, p):
         """ζ = α div u + (p_m − p_0)/M (dimensionless), with p the excess pressure (Pa)."""
         return self.rock.biot_coefficient * ufl.div(u) + p / self.rock.biot_modulus
@@ -227,6 +250,8 @@ class Poroelasticity:
         for side, cond in self.sides.items():
             if cond.mechanical == "traction":
                 residual -= ufl.inner(self._traction(side), v) * ds(SIDE_TAGS[side])
+        if self.has_crack_pressure:  # δ/δu of crack_pressure_work
+            residual += self.crack_pressure * ufl.inner(v, ufl.grad(self.damage)) * dx
         trial = ufl.TrialFunction(self.W)
         self.residual = fem.form(residual)
         self.jacobian = fem.form(ufl.derivative(residual, self.state, trial))
@@ -246,7 +271,9 @@ class Poroelasticity:
         n = self.domain.outward_normal(side)
         tangent = np.array([-n[1], n[0]])
         t = -cond.normal_stress * n + cond.shear_stress * tangent
-        return self.load_factor * ufl.as_vector([float(t[0]), float(t[1])])
+        rate = -cond.normal_stress_rate * n
+        return (self.load_factor * ufl.as_vector([float(t[0]), float(t[1])])
+                + self.time_value * ufl.as_vector([float(rate[0]), float(rate[1])]))
 
     # ---------------------------------------------------- boundary conditions
     def _build_boundary_conditions(self):
@@ -555,13 +582,17 @@ class Poroelasticity:
         self._history[1].x.array[:] = self.state.x.array
         self.load_factor.value = 1.0
         self.time = 0.0
-        self._set_imposed_displacements()
+        self._set_time_dependent_loads()
         report = self._newton(drained=False)
         self._steps_taken = 0
         self._previous_dt = None
         return report
 
-    def _set_imposed_displacements(self):
+    def _set_time_dependent_loads(self):
+        """Imposed displacements, traction ramps and the crack pressure at ``self.time``."""
+        self.time_value.value = self.time
+        initial, rate = self._crack_pressure_law
+        self.crack_pressure.value = float(self.load_factor.value) * (initial + rate * self.time)
         for side, value in self._imposed.items():
             axis = 0 if side in ("left", "right") else 1
             sign = self.domain.outward_normal(side)[axis]
@@ -579,7 +610,7 @@ class Poroelasticity:
         self._history[1].x.array[:] = self._history[0].x.array
         self._history[0].x.array[:] = self.state.x.array
         self.time += dt
-        self._set_imposed_displacements()
+        self._set_time_dependent_loads()
         report = self._newton(drained=True)
         self._previous_dt = dt
         self._steps_taken += 1
@@ -596,7 +627,7 @@ class Poroelasticity:
 
     def restore(self, snapshot) -> None:
         arrays, self._previous_dt, self._steps_taken, plate, self.time = snapshot
-        self._set_imposed_displacements()
+        self._set_time_dependent_loads()
         for f, values in zip((self.state, *self._history), arrays):
             f.x.array[:] = values
         self.plate_value.value = plate

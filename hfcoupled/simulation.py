@@ -24,7 +24,8 @@ from .io import OutputDirectory, Table
 from .metrics import PointSampler, line_points
 from .poroelasticity import BiotRock, Poroelasticity, SideCondition
 
-MAX_CUTBACKS = 8
+MAX_CUTBACKS = 8         # halvings of a step whose solve fails
+MAX_GROWTH_CUTBACKS = 64  # halvings for the crack-growth cap (bounded by time.dt_min anyway)
 # Below this diffusion number c·Δt/h² of the first drained step, the Galerkin pressure overshoots
 # next to a drained boundary (the discrete maximum principle of consistent-mass P1 diffusion,
 # Δt ≥ h²/(6c)); measured in benchmarks/early_time_oscillation.py.
@@ -83,14 +84,19 @@ def damage_properties(case: config.Case, mesh):
 
 def build_problem(case: config.Case, comm: MPI.Comm = MPI.COMM_WORLD):
     """The Biot problem of a case and, with damage, its damage field (else None)."""
+    refinements = tuple(meshing.Refinement(tuple(r["start"]), tuple(r["end"]),
+                                           r["mesh_size"], r["width"])
+                        for r in case["domain.refinements"])
+    cracks = [(tuple(c["start"]), tuple(c["end"])) for c in case["damage.initial_cracks"]]
     domain = meshing.rectangle(comm, case["domain.width"], case["domain.height"],
-                               case["domain.mesh_size"], case["domain.structured"])
+                               case["domain.mesh_size"], case["domain.structured"], refinements,
+                               () if case["domain.structured"] else tuple(cracks))
     r = case.rock
     rock = BiotRock(r.young_modulus, r.poisson_ratio, r.biot_coefficient, r.biot_modulus,
                     r.permeability, case["fluid.viscosity"])
     sides = {side: SideCondition(**{k: case[f"boundary.{side}.{k}"] for k in (
-        "mechanical", "normal_stress", "shear_stress", "force", "displacement_rate",
-        "hydraulic", "pressure")}) for side in config.SIDES}
+        "mechanical", "normal_stress", "normal_stress_rate", "shear_stress", "force",
+        "displacement_rate", "hydraulic", "pressure")}) for side in config.SIDES}
     model = None
     if case["damage.model"] != "none":
         gc, ell = damage_properties(case, domain.mesh)
@@ -105,10 +111,15 @@ def build_problem(case: config.Case, comm: MPI.Comm = MPI.COMM_WORLD):
         scheme=case["time.scheme"], linear_solver=case["solver.linear"],
         rtol=case["solver.rtol"], max_iterations=case["solver.max_iterations"],
         insitu_stress=insitu_stress(case), damage_model=model,
-        damage=field.d if field else None)
+        damage=field.d if field else None, crack_pressure=case["damage.crack_pressure"],
+        crack_pressure_rate=case["damage.crack_pressure_rate"])
     if model:
-        field.setup(model, problem.driving_energy(), case["damage.linear_solver"])
-        field.add_cracks([(c["start"], c["end"]) for c in case["damage.initial_cracks"]])
+        load_energy = None
+        if problem.has_crack_pressure:
+            load_energy = problem.crack_pressure_work()
+        field.setup(model, problem.driving_energy(), case["damage.linear_solver"],
+                    load_energy=load_energy)
+        field.add_cracks(cracks)
     return problem, field
 
 
@@ -124,7 +135,7 @@ def run(case: config.Case | str | Path, output_dir: str | Path | None = None,
         case = config.load(case)
     started = _time.perf_counter()
     problem, field = build_problem(case, comm)
-    check = verification.for_case(case, problem)  # may raise CaseError: nothing written yet
+    check = verification.for_case(case, problem, field)  # may raise CaseError: nothing written yet
     output = OutputDirectory(output_dir, comm, overwrite) if output_dir is not None else None
     try:
         result = _time_loop(case, problem, field, check, output, quiet, started)
@@ -149,6 +160,10 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
     displaced = [s for s, c in problem.sides.items() if c.mechanical == "displacement"]
     for side in displaced:
         columns += [(f"displacement_{side}", "m"), (f"force_{side}", "N/m")]
+    loaded = [s for s, c in problem.sides.items() if c.mechanical == "traction"]
+    columns += [(f"normal_stress_{side}", "Pa") for side in loaded]
+    if problem.has_crack_pressure:
+        columns.append(("crack_pressure", "Pa"))
     if field is not None:
         columns += [("staggered_iterations", "-"), ("damage_iterations", "-"),
                     ("damage_max", "-"), ("crack_length", "m"), ("dissipated_energy", "J/m")]
@@ -186,6 +201,11 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
         for side in displaced:
             row[f"displacement_{side}"] = problem.sides[side].displacement_rate * t
             row[f"force_{side}"] = problem.normal_force(side)
+        for side in loaded:
+            cond = problem.sides[side]
+            row[f"normal_stress_{side}"] = cond.normal_stress + cond.normal_stress_rate * t
+        if problem.has_crack_pressure:
+            row["crack_pressure"] = problem.crack_pressure_value
         if field is not None:
             row.update(staggered_iterations=report.staggered_iterations,
                        damage_iterations=report.damage_iterations,
@@ -201,19 +221,27 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
                 f"  stag {report.staggered_iterations:3d}  d max {row['damage_max']:.3f}"
                 f"  crack {row['crack_length']:.4g} m" if field is not None else ""))
 
-    def solve(call):
+    stop_length = case["damage.stop_crack_length"]
+
+    def solve(call, max_growth=0.0):
         return coupling.staggered(problem, field, call, case["damage.tolerance"],
-                                  case["damage.max_iterations"])
+                                  case["damage.max_iterations"], stop_length, max_growth,
+                                  case["damage.acceleration_depth"])
+
+    def reached_stop(report) -> bool:
+        return report.stopped or (stop_length > 0 and table.column("crack_length")[-1]
+                                  > stop_length)
 
     report = solve(problem.apply_load)
     record(0, 0.0, 0.0, report, 0)
     fields.write(0.0)
     profiles.write(0.0)
+    stopped = reached_stop(report) if field is not None else False
 
     t, step, nominal, previous = 0.0, 0, case["time.dt"], None
-    growth, dt_max = case["time.dt_growth"], case["time.dt_max"]
+    growth, dt_max, dt_min = case["time.dt_growth"], case["time.dt_max"], case["time.dt_min"]
     total_iterations = report.linear_iterations
-    while t < end * (1 - 1e-12):
+    while t < end * (1 - 1e-12) and not stopped:
         target = next(x for x in landings if x > t * (1 + 1e-12))
         dt = min(nominal, dt_max)
         if case["time.scheme"] == "bdf2" and previous is not None:
@@ -222,14 +250,22 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
         if math.ceil(remaining / dt - 1e-9) <= 2:
             dt = remaining / math.ceil(remaining / dt - 1e-9)
         snapshot = problem.snapshot()
-        for cutbacks in range(MAX_CUTBACKS + 1):
+        failures = 0
+        for cutbacks in range(MAX_CUTBACKS + 1 + MAX_GROWTH_CUTBACKS):
             try:
-                report = solve(lambda: problem.step(dt))
+                capped = case["damage.max_crack_growth"] if dt > dt_min * (1 + 1e-9) else 0.0
+                report = solve(lambda: problem.step(dt), capped)
                 if not np.all(np.isfinite(problem.state.x.array)):
                     raise FloatingPointError("non-finite values in the solution")
                 break
+            except coupling.CrackGrowthExceeded as error:
+                problem.restore(snapshot)
+                field.reset()
+                say(f"  {error}; cutting dt from {dt:.3e} s to {max(dt / 2, dt_min):.3e} s")
+                dt = max(dt / 2, dt_min)
             except (RuntimeError, FloatingPointError) as error:
-                if cutbacks == MAX_CUTBACKS:
+                failures += 1
+                if failures > MAX_CUTBACKS:
                     raise SimulationError(f"step {step + 1} at t = {t:.6g} s failed after "
                                           f"{MAX_CUTBACKS} cut-backs: {error}") from error
                 problem.restore(snapshot)
@@ -246,8 +282,13 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
             nominal *= growth
         total_iterations += report.linear_iterations
         record(step, t, dt, report, cutbacks)
+        stopped = field is not None and reached_stop(report)
+        if stopped:
+            say(f"stop: the crack length {table.column('crack_length')[-1]:.4g} m exceeds "
+                f"damage.stop_crack_length = {stop_length:g} m"
+                + (" (within the staggered iterations of this step)" if report.stopped else ""))
         every = case["output.fields_every"]
-        if any(math.isclose(t, x, rel_tol=1e-12) for x in output_times) or (
+        if stopped or any(math.isclose(t, x, rel_tol=1e-12) for x in output_times) or (
                 every and step % every == 0):
             fields.write(t)
             profiles.write(t)
@@ -260,6 +301,7 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
                "mesh_size_m": case["domain.mesh_size"], "steps": step, "final_time_s": t,
                "first_step_diffusion_number": diffusion_number,
                "linear_iterations_total": total_iterations, "wall_time_s": wall,
+               "stopped_at_crack_length": stopped,
                "pore_pressure_max_Pa": table.column("pore_pressure_max")[-1]}
     if problem.plate_side is not None:
         summary["plate_displacement_m"] = problem.plate_displacement
@@ -279,7 +321,7 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
 
 def _damage_summary(case, field, table) -> dict:
     """ℓ, h/ℓ, the mesh's effective G_c = G_c (1 + h/(c_w ℓ)) and the final damage metrics."""
-    ell, h = case["damage.length_scale"], case["domain.mesh_size"]
+    ell, h = case["damage.length_scale"], damage_mesh_size(case)
     c_w = damage.NORMALISATION[case["damage.functional"]]
     gc = case["rock.critical_energy_release_rate"]
     summary = {"functional": case["damage.functional"], "split": case["damage.split"],
@@ -304,6 +346,12 @@ def _damage_summary(case, field, table) -> dict:
             forces = table.column(name)
             summary[f"peak_force_{side}_N_per_m"] = float(np.max(np.abs(forces)))
     return summary
+
+
+def damage_mesh_size(case: config.Case) -> float:
+    """h where damage is resolved (m): the finest refinement's size, else domain.mesh_size."""
+    sizes = [r["mesh_size"] for r in case["domain.refinements"]]
+    return min(sizes) if sizes else case["domain.mesh_size"]
 
 
 def _first_step_diffusion_number(case, problem) -> float:

@@ -10,9 +10,17 @@ Thresholds (issue #2, docs/validation.md):
   the physical range [0, p_0] below 1% of the load.
 - Mandel: centre pressure within 2% of the initial undrained pressure p_0 at every step,
   including the Mandel–Cryer rise above p_0.
+- Griffith (issue #3): a crack of half-length a starts to grow under remote tension, or under a
+  pressure on its faces, at σ_c = sqrt(E' G_c,eff/(π a))/F within 5 %, G_c,eff = G_c (1 +
+  h/(c_w ℓ)) the toughness of the phase-field crack on a mesh of size h (Bourdin, Francfort &
+  Marigo 2008, §8.1.1) and F = sqrt(sec(π a/W)) the finite-width factor. The whole load bracket
+  of the onset step must lie within the tolerance; the error against the plain σ_c (nominal
+  G_c, F = 1) is reported too.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import ufl
@@ -258,12 +266,139 @@ class MandelVerification(Verification):
         output.save_figure(fig, "mandel.png")
 
 
+class GriffithVerification(Verification):
+    """Onset of growth of the one initial crack (``damage.initial_cracks``) under a rising load.
+
+    The load is the remote tension −N(t) of the top side (traction) or the crack pressure p(t).
+    Growth has started at the first step in which the crack length (damage functional) grows
+    by more than :attr:`growth` × a: load-controlled growth is unstable, so the crack then
+    runs, and the onset lies between the loads of that step and the one before. (Before it,
+    the damage at the tips grows a little with the load, by a fraction of ℓ per step.)
+    """
+
+    name = "griffith"
+    columns = [("load", "Pa"), ("load_over_critical", "-")]
+    growth = 0.25  # of a: far above the sub-critical growth at the tips (a few ℓ/a), far below a run
+    tolerance = 0.05  # the issue's 5 %
+
+    def __init__(self, case: Case, problem, field):
+        from .damage import NORMALISATION, plane_strain_modulus
+        from .simulation import damage_mesh_size
+
+        self.case, self.problem, self.field = case, problem, field
+        (x0, y0), (x1, y1) = (case["damage.initial_cracks"][0][k] for k in ("start", "end"))
+        self.half_length = a = math.hypot(x1 - x0, y1 - y0) / 2
+        self.by_pressure = problem.has_crack_pressure
+        E = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
+        gc, ell = case["rock.critical_energy_release_rate"], case["damage.length_scale"]
+        self.h, self.ell = damage_mesh_size(case), ell
+        self.effective_gc = gc * (1 + self.h / (NORMALISATION[case["damage.functional"]] * ell))
+        self.width_factor = analytical.centre_crack_width_factor(a, case["domain.width"])
+        self.plain = analytical.griffith_critical_stress(E, gc, a)
+        self.critical = analytical.griffith_critical_stress(E, self.effective_gc, a,
+                                                            self.width_factor)
+        self.history = []  # (t, load, crack length)
+        self.snapshots = {}
+
+    def load(self, t: float) -> float:
+        if self.by_pressure:
+            return self.problem.crack_pressure_value
+        top = self.case
+        return -(top["boundary.top.normal_stress"] + top["boundary.top.normal_stress_rate"] * t)
+
+    def record(self, time, problem):
+        load = self.load(time)
+        self.history.append((time, load, self.field.crack_length()))
+        if len(self.history) == 1:
+            self.snapshots["initial"] = (load, _gather_p1(self.field.d))
+        return {"load": load, "load_over_critical": load / self.critical}
+
+    def onset(self):
+        """(index of the onset step or None, initial crack length)."""
+        lengths = np.array([h[2] for h in self.history])
+        grown = np.nonzero(np.diff(lengths) > self.growth * self.half_length)[0] + 1
+        return (int(grown[0]) if grown.size else None), float(lengths[0])
+
+    def summary(self):
+        self.snapshots["final"] = (self.history[-1][1], _gather_p1(self.field.d))
+        index, initial = self.onset()
+        out = {"benchmark": "griffith", "loading": "crack_pressure" if self.by_pressure
+               else "remote_tension", "half_length_m": self.half_length,
+               "length_scale_m": self.ell, "h_over_length_scale": self.h / self.ell,
+               "half_length_over_length_scale": self.half_length / self.ell,
+               "effective_critical_energy_release_rate_J_per_m2": self.effective_gc,
+               "width_factor": self.width_factor,
+               "critical_stress_Pa": self.critical, "critical_stress_plain_Pa": self.plain,
+               "initial_crack_length_m": initial, "growth_threshold_m": self.growth
+               * self.half_length}
+        if index is None or index == 0:
+            out.update(propagated=False if index is None else "at the first load",
+                       errors={}, passed=False)
+            return out
+        lower, upper = self.history[index - 1][1], self.history[index][1]
+        worst = max(abs(lower - self.critical), abs(upper - self.critical)) / self.critical
+        midpoint = (lower + upper) / 2
+        checks = {"onset_bracket_error": _check(worst, self.tolerance)}
+        out.update(propagated=True, onset_load_lower_Pa=lower, onset_load_upper_Pa=upper,
+                   onset_load_Pa=midpoint,
+                   relative_error=(midpoint - self.critical) / self.critical,
+                   relative_error_plain=(midpoint - self.plain) / self.plain,
+                   errors=checks, passed=checks["onset_bracket_error"]["passed"])
+        return out
+
+    def plot(self, output):
+        if self.problem.comm.rank != 0:  # the snapshots are gathered on rank 0
+            return
+        import matplotlib.pyplot as plt
+        from matplotlib.tri import Triangulation
+
+        _, load, length = np.array(self.history).T
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+        ax = axes[0]
+        ax.plot(load / 1e6, length, "o-", ms=3, label="hfcoupled")
+        ax.axvline(self.critical / 1e6, color="C1", label="sqrt(E' G_c,eff/(π a))/F")
+        ax.axvline(self.plain / 1e6, color="C2", ls="--", label="sqrt(E' G_c/(π a))")
+        ax.set_xlabel("crack pressure [MPa]" if self.by_pressure else "remote tension [MPa]")
+        ax.set_ylabel("crack length (damage functional) [m]")
+        ax.legend(fontsize=8)
+        a, centre = self.half_length, np.mean(self.case["damage.initial_cracks"][0]["start"][1])
+        x_mid = np.mean([self.case["damage.initial_cracks"][0][k][0] for k in ("start", "end")])
+        for ax, key in zip(axes[1:], ("initial", "final")):
+            value, (xy, d) = self.snapshots[key]
+            near = (np.abs(xy[:, 0] - x_mid) < 4 * a) & (np.abs(xy[:, 1] - centre) < 1.5 * a)
+            tri = Triangulation(xy[near, 0], xy[near, 1])
+            image = ax.tripcolor(tri, d[near], shading="gouraud", cmap="inferno_r", vmin=0,
+                                 vmax=1)
+            ax.set_aspect("equal")
+            ax.set_title(f"damage, {key}: load {value / 1e6:.3g} MPa")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [m]")
+        fig.colorbar(image, ax=axes[1:], shrink=0.8, label="d")
+        fig.suptitle(f"Griffith — {self.case['case.name']}: a = {a:g} m, ℓ = {self.ell:g} m, "
+                     f"h/ℓ = {self.h / self.ell:.3g}")
+        output.save_figure(fig, "griffith.png")
+
+
+def _gather_p1(function):
+    """(coordinates, values) of a P1 function's owned dofs, gathered on rank 0 (None else)."""
+    space = function.function_space
+    owned = space.dofmap.index_map.size_local
+    xy = space.tabulate_dof_coordinates()[:owned, :2]
+    comm = space.mesh.comm
+    parts = comm.gather((xy, function.x.array[:owned].copy()), root=0)
+    if comm.rank != 0:
+        return None, None
+    return np.vstack([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+
 def _check(value: float, tolerance: float) -> dict:
     return {"value": float(value), "tolerance": tolerance, "passed": bool(value < tolerance)}
 
 
-def for_case(case: Case, problem) -> Verification:
+def for_case(case: Case, problem, field=None) -> Verification:
     kind = case["case.benchmark"]
+    if kind == "griffith":
+        return GriffithVerification(case, problem, field)
     if kind == "terzaghi":
         return TerzaghiVerification(case, problem)
     if kind == "mandel":

@@ -220,7 +220,7 @@ def test_message_names_the_case_file(tmp_path):
 @pytest.mark.parametrize("table, fragments", [
     ({"rock": {"youngs_modulus": 1e9}},
      ["rock.youngs_modulus is not a known key", "did you mean rock.young_modulus?"]),
-    ({"time": {"dt_min": 1.0}}, ["time.dt_min is not a known key", "did you mean time.dt_max?"]),
+    ({"time": {"dt_mx": 1.0}}, ["time.dt_mx is not a known key", "did you mean time.dt_max?"]),
     ({"boundary": {"top": {"mechanic": "fixed"}}},
      ["boundary.top.mechanic is not a known key", "did you mean boundary.top.mechanical?"]),
     ({"fracture": {"length": 1.0}},
@@ -614,5 +614,85 @@ def test_length_scale_follows_the_strength_relation():
 ])
 def test_bad_initial_cracks(crack, fragments):
     message = error_of(merged(DAMAGED, {"damage": {"initial_cracks": [crack]}}))
+    for fragment in fragments:
+        assert fragment in message
+
+
+# ---------------------------------------------------------------------------
+# local refinement, load ramps, crack pressure, the Griffith benchmark
+# ---------------------------------------------------------------------------
+
+BAND = {"start": [0.2, 0.5], "end": [0.8, 0.5], "mesh_size": 0.01, "width": 0.02}
+
+
+@pytest.mark.parametrize("band, fragments", [
+    ({"start": [0.2, 0.5], "end": [0.8, 0.5]}, ["domain.refinements[0] = ", "is not allowed",
+                                                "{start = [x, y], end = [x, y], mesh_size, width}"]),
+    ({**BAND, "end": [1.5, 0.5]}, ["domain.refinements[0].end = [1.5, 0.5] m is not allowed",
+                                   "inside [0, 1.0] x [0, 1.0]"]),
+    ({**BAND, "mesh_size": 0.0}, ["domain.refinements[0].mesh_size = 0.0 m is not allowed",
+                                  "(0, domain.mesh_size = 0.05]"]),
+    ({**BAND, "mesh_size": 0.5}, ["domain.refinements[0].mesh_size = 0.5 m is not allowed"]),
+    ({**BAND, "width": -1.0}, ["domain.refinements[0].width = -1.0 m is not allowed", ">= 0"]),
+])
+def test_bad_refinements(band, fragments):
+    message = error_of(merged(MINIMAL, {"domain": {"refinements": [band]}}))
+    for fragment in fragments:
+        assert fragment in message
+
+
+def test_refinement_needs_an_unstructured_mesh():
+    message = error_of(merged(MINIMAL, {"domain": {"refinements": [BAND], "structured": True}}))
+    assert "domain.refinements is not allowed with domain.structured = true" in message
+
+
+@pytest.mark.parametrize("patch, fragments", [
+    ({"boundary": {"top": {"mechanical": "roller", "normal_stress_rate": 1e5}}},
+     ["boundary.top.normal_stress_rate = 100000.0 Pa/s is not allowed with "
+      "boundary.top.mechanical = 'roller'", "only traction sides"]),
+    ({"damage": {"crack_pressure": 1e6}},
+     ["damage.crack_pressure = 1000000.0 is not allowed with damage.model = 'none'"]),
+    ({"damage": {"stop_crack_length": 0.1}},
+     ["damage.stop_crack_length = 0.1 is not allowed with damage.model = 'none'"]),
+    ({"damage": {"model": "local", "stop_crack_length": -1.0}},
+     ["damage.stop_crack_length = -1.0 m is not allowed", ">= 0"]),
+])
+def test_load_ramp_and_crack_pressure_checks(patch, fragments):
+    message = error_of(merged(MINIMAL, patch))
+    for fragment in fragments:
+        assert fragment in message
+
+
+def griffith_table() -> dict:
+    return tomllib.loads((DEMOS / "griffith.toml").read_text())
+
+
+def test_griffith_demo_with_crack_pressure_is_valid():
+    """The pressurised variant given in the demo's header."""
+    case = from_dict(merged(griffith_table(), {
+        "boundary": {"top": {"mechanical": "free", "normal_stress": 0.0,
+                             "normal_stress_rate": 0.0}},
+        "damage": {"crack_pressure": 1.5e6, "crack_pressure_rate": 2e5}}))
+    assert case["damage.crack_pressure_rate"] == 2e5
+
+
+@pytest.mark.parametrize("patch, fragments", [
+    ({"damage": {"initial_cracks": []}}, ["damage.initial_cracks has 0 cracks",
+                                          "needs exactly one"]),
+    ({"damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.55]}]}},
+     ["the crack must be horizontal"]),
+    ({"damage": {"initial_cracks": [{"start": [0.3, 0.5], "end": [0.6, 0.5]}]}},
+     ["it must be centred at x = 0.5"]),
+    ({"damage": {"initial_cracks": [{"start": [0.1, 0.5], "end": [0.9, 0.5]}]}},
+     ["a/W = 0.4 is not allowed", "must be < 0.35"]),
+    ({"boundary": {"top": {"normal_stress_rate": 0.0}}}, ["needs one rising load"]),
+    ({"damage": {"crack_pressure_rate": 1e5}},
+     ["boundary.top.mechanical = 'traction' is not allowed with case.benchmark = 'griffith'",
+      "needs 'free'"]),
+    ({"boundary": {"left": {"mechanical": "free"}}},
+     ["boundary.left.mechanical = 'free' is not allowed with case.benchmark = 'griffith'"]),
+])
+def test_griffith_benchmark_preconditions(patch, fragments):
+    message = error_of(merged(griffith_table(), patch))
     for fragment in fragments:
         assert fragment in message
