@@ -7,14 +7,20 @@ SPEC is a JSON object:
 - ``end_at_degree`` (Terzaghi, optional): ``time.end`` = the time of that consolidation degree;
 - ``diffusion_number`` (optional): ``time.dt`` = D h² / c with h = ``domain.mesh_size`` and c
   the consolidation coefficient of the case's rock;
-- ``columns``: time-series columns to return.
+- ``columns``: time-series columns to return;
+- ``profiles`` (optional, true): return the ``output.profiles`` tables too (all columns);
+- ``timers`` (optional, true): measure the wall time spent in the (u, p_m) Newton solves
+  (``Poroelasticity.apply_load``, ``step``, ``resolve``) and in the damage minimisations
+  (``DamageField.solve``), by wrapping those methods in this process only.
 
 OUT (written by rank 0) holds the resolved overrides, ``summary`` (as summary.json),
-the requested ``columns``, ``wall_s`` (the run, measured here) and library versions.
+the requested ``columns`` (and ``profiles``), ``wall_s`` (the run, measured here), with
+``timers`` the ``split_s`` of that wall time (rank 0's), and library versions.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import sys
 import time
@@ -30,6 +36,8 @@ def prepare(spec: dict):
     case = config.load(ROOT / spec["case"])
     overrides = dict(spec.get("set", {}))
     case = case.with_overrides(overrides)
+    if "end_at_degree" not in spec and "diffusion_number" not in spec:
+        return case, overrides  # (a dry rock, α = 0, has no consolidation coefficient)
     material = verification.material(case)
     if "end_at_degree" in spec:
         solution = analytical.Terzaghi(material, case["domain.height"],
@@ -52,19 +60,53 @@ def versions() -> dict:
             "petsc": ".".join(str(v) for v in PETSc.Sys.getVersion())}
 
 
+def install_timers() -> dict:
+    """Wrap the solver entry points so that their wall time (s) adds up in the returned dict."""
+    from hfcoupled.damage import DamageField
+    from hfcoupled.poroelasticity import Poroelasticity
+
+    totals = {"mechanics_solve_s": 0.0, "damage_solve_s": 0.0}
+
+    def timed(cls, name, key):
+        original = getattr(cls, name)
+
+        @functools.wraps(original)
+        def wrapper(*args, **kwargs):
+            started = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                totals[key] += time.perf_counter() - started
+
+        setattr(cls, name, wrapper)
+
+    for name in ("apply_load", "step", "resolve"):  # each calls Newton once, none the others
+        timed(Poroelasticity, name, "mechanics_solve_s")
+    timed(DamageField, "solve", "damage_solve_s")
+    return totals
+
+
 def run(spec: dict) -> dict:
     import hfcoupled
     from mpi4py import MPI
 
     case, overrides = prepare(spec)
+    split = install_timers() if spec.get("timers") else None
     MPI.COMM_WORLD.barrier()
     started = time.perf_counter()
     result = hfcoupled.run(case, quiet=True)
     wall = MPI.COMM_WORLD.allreduce(time.perf_counter() - started, op=MPI.MAX)
     columns = {name: result.timeseries.column(name).tolist() for name in spec.get("columns", [])}
-    return {"name": spec.get("name", ""), "spec": spec, "overrides": overrides,
-            "summary": result.summary, "columns": columns, "wall_s": wall,
-            "ranks": MPI.COMM_WORLD.size, "versions": versions()}
+    out = {"name": spec.get("name", ""), "spec": spec, "overrides": overrides,
+           "summary": result.summary, "columns": columns, "wall_s": wall,
+           "ranks": MPI.COMM_WORLD.size, "versions": versions()}
+    if spec.get("profiles"):
+        out["profiles"] = {name: {column: table.column(column).tolist()
+                                  for column, _ in table.columns}
+                           for name, table in result.profiles.items()}
+    if split is not None:
+        out["split_s"] = split
+    return out
 
 
 def main(argv: list[str]) -> int:
