@@ -24,7 +24,8 @@ import tomli_w
 
 SIDES = ("left", "right", "bottom", "top")
 MECHANICAL_CONDITIONS = ("free", "roller", "fixed", "traction", "rigid_plate", "displacement")
-DAMAGE_MODELS = ("none", "local")
+DAMAGE_MODELS = ("none", "local", "nonlocal")
+DAMAGE_KERNELS = ("constant", "conical", "cubic")
 DAMAGE_FUNCTIONALS = ("AT1", "AT2")
 DAMAGE_SPLITS = ("volumetric_deviatoric", "spectral")
 HETEROGENEOUS_FIELDS = ("G_c", "T")
@@ -149,7 +150,8 @@ def _keys() -> list[Key]:
           _nonnegative),
         # --- damage
         K("damage.model", str, "none", "-", " | ".join(DAMAGE_MODELS),
-          "none: intact rock (linear Biot); local: gradient (phase-field) damage.",
+          "none: intact rock (linear Biot); local: gradient (phase-field) damage; nonlocal: "
+          "the same, its damage driven by the kernel average of ψ⁺ over damage.horizon.",
           choices=DAMAGE_MODELS),
         K("damage.functional", str, "AT1", "-", "AT1 | AT2",
           "AT1 (elastic stage, strength sqrt(3 G_c E'/(8 ℓ))) or AT2.",
@@ -161,6 +163,15 @@ def _keys() -> list[Key]:
           "Regularisation length ℓ. Default: from the strength, AT1 ℓ = 3 G_c E'/(8 T²), "
           "AT2 ℓ = 27 G_c E'/(256 T²), E' = E/(1 − ν²).", _positive,
           derived=lambda c: _strength_length_scale(c)),
+        K("damage.kernel", str, "conical", "-", " | ".join(DAMAGE_KERNELS),
+          "nonlocal: influence function ω(ρ), ρ = r/δ < 1 (0 beyond): constant ω = 1, conical "
+          "ω = 1 − ρ, cubic ω = 1 − 3ρ² + 2ρ³ (docs: hfcoupled/nonlocal_damage.py).",
+          choices=DAMAGE_KERNELS),
+        K("damage.horizon", float, _REQUIRED, "m", "> 0",
+          "nonlocal: horizon δ of the kernel average. Default: damage.length_scale (averages "
+          "within the damage band, half-width 2ℓ in AT1, without widening it). A δ below the "
+          "largest cell is warned about: the average is then the local driving force.",
+          _positive, derived=lambda c: c["damage.length_scale"]),
         K("damage.residual_stiffness", float, 1e-6, "-", "0 <= value < 0.1",
           "k_res in g(d) = (1 − d)² + k_res.", lambda v: 0 <= v < 0.1),
         K("damage.tolerance", float, 1e-4, "-", "0 < value < 1",
@@ -438,6 +449,10 @@ def _cross_checks(case: Case) -> list[str]:
             and "damage.length_scale" not in case.explicit):
         errors.append("damage.initial_cracks with heterogeneity.fields needs damage.length_scale "
                       "(the crack profile is drawn with one ℓ; without it ℓ varies per cell)")
+    for name in ("damage.kernel", "damage.horizon"):
+        if name in case.explicit and c["damage.model"] != "nonlocal":
+            errors.append(f"{name} = {c[name]!r} is not allowed with damage.model = "
+                          f"{c['damage.model']!r}: only damage.model = 'nonlocal' averages")
     if c["damage.initial_cracks"] and c["damage.model"] == "none":
         errors.append("damage.initial_cracks is not allowed with damage.model = 'none'")
     constrained = [s for s in SIDES if c[f"boundary.{s}.mechanical"] in (

@@ -20,6 +20,7 @@ from mpi4py import MPI
 from dolfinx import fem
 
 from . import __version__, config, coupling, damage, heterogeneity, meshing, verification
+from . import nonlocal_damage
 from .io import OutputDirectory, Table
 from .metrics import PointSampler, line_points
 from .poroelasticity import BiotRock, Poroelasticity, SideCondition
@@ -100,6 +101,9 @@ def build_problem(case: config.Case, comm: MPI.Comm = MPI.COMM_WORLD):
             compression_factor=damage.compression_factor(
                 r.poisson_ratio, case["rock.compressive_strength"] / r.tensile_strength))
     field = damage.DamageField(domain.mesh) if model else None
+    if case["damage.model"] == "nonlocal":
+        field = nonlocal_damage.NonlocalDamageField(domain.mesh, case["damage.kernel"],
+                                                    case["damage.horizon"])
     problem = Poroelasticity(
         domain, rock, sides, initial_pore_pressure=case["insitu.pore_pressure"],
         scheme=case["time.scheme"], linear_solver=case["solver.linear"],
@@ -291,6 +295,10 @@ def _damage_summary(case, field, table) -> dict:
                "crack_length_m": table.column("crack_length")[-1],
                "dissipated_energy_J_per_m": table.column("dissipated_energy")[-1],
                "staggered_iterations_total": int(table.column("staggered_iterations").sum())}
+    if case["damage.model"] == "nonlocal":
+        summary.update(model="nonlocal", kernel=case["damage.kernel"],
+                       horizon_m=case["damage.horizon"],
+                       horizon_over_length_scale=case["damage.horizon"] / ell)
     if case["heterogeneity.fields"]:
         summary["heterogeneity"] = {
             "fields": case["heterogeneity.fields"],
