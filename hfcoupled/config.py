@@ -449,10 +449,6 @@ def _cross_checks(case: Case) -> list[str]:
             and "damage.length_scale" not in case.explicit):
         errors.append("damage.initial_cracks with heterogeneity.fields needs damage.length_scale "
                       "(the crack profile is drawn with one ℓ; without it ℓ varies per cell)")
-    for name in ("damage.kernel", "damage.horizon"):
-        if name in case.explicit and c["damage.model"] != "nonlocal":
-            errors.append(f"{name} = {c[name]!r} is not allowed with damage.model = "
-                          f"{c['damage.model']!r}: only damage.model = 'nonlocal' averages")
     if c["damage.initial_cracks"] and c["damage.model"] == "none":
         errors.append("damage.initial_cracks is not allowed with damage.model = 'none'")
     constrained = [s for s in SIDES if c[f"boundary.{s}.mechanical"] in (

@@ -163,10 +163,13 @@ class DamageField:
         self.upper.x.array[:] = 1.0
 
     def setup(self, model: DamageModel, driving_energy, linear_solver: str = "lu",
-              prefix: str = "damage_") -> None:
+              prefix: str = "damage_", driving_measure=ufl.dx) -> None:
+        """``driving_measure``: where ∫ g(d) ψ⁺ is integrated (a quadrature-space ψ⁺ needs its
+        own rule, see :mod:`hfcoupled.nonlocal_damage`)."""
         self.model = model
         d, test = self.d, ufl.TestFunction(self.space)
-        energy = (model.degradation(d) * driving_energy + model.dissipation_density(d)) * ufl.dx
+        energy = (model.degradation(d) * driving_energy * driving_measure
+                  + model.dissipation_density(d) * ufl.dx)
         residual = ufl.derivative(energy, d, test)
         options = {"snes_type": "vinewtonrsls", "snes_rtol": 1e-9, "snes_atol": 1e-10,
                    "snes_stol": 0.0, "snes_max_it": 50, "snes_error_if_not_converged": True}

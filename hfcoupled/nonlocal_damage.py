@@ -15,24 +15,30 @@ loop, the damage problem is driven by the kernel average of ψ⁺ instead of ψ�
 The normalisation keeps a uniform field unchanged, also next to a boundary, where only the part
 of the horizon inside Ω counts; a linear field is unchanged away from boundaries (the kernels are
 symmetric). The mechanics keeps the local g(d) ψ⁺, so only where damage starts and grows is
-nonlocal. δ → 0 is the local model (each cell sees only itself).
+nonlocal. δ → 0 is the local model (each point sees only itself).
 
-Discretisation: ψ⁺ by its cell means (DG0), ψ̄_K = ∫_K ψ⁺ dx / |K|, and the integrals by the
-midpoint rule over cells, Ȳ_K = Σ_J ω(|x_K − x_J|/δ) |J| ψ̄_J / Σ_J ω(|x_K − x_J|/δ) |J|, x the
-centroids. The matrix of these weights is built once per mesh with a k-d tree
-(scipy.spatial.cKDTree) and kept as a scipy CSR matrix: rows the owned cells of a rank, columns
-all cells of the mesh, whose centroids, volumes and (at each damage solve) cell means every rank
-gathers (MPI Allgatherv). So the average is the same on any number of ranks; the cost is
-O(N) memory per rank for the N gathered cells (3 doubles each) plus the rank's share of the
-nonzeros, about N (π δ²/|K|) — 400 per cell at δ = 8h — and one Allgatherv of N doubles per
-damage solve: fine for the 10⁴–10⁵ cells of our 2D cases, not for 10⁷ (that would need ghost
-layers of width δ instead).
+Discretisation: ψ⁺ by its values at the quadrature points of the damage problem's driving term
+(degree 2: three points per triangle), the integrals by that same quadrature rule,
+Ȳ_i = Σ_j ω(|x_i − x_j|/δ) w_j ψ⁺_j / Σ_j ω(|x_i − x_j|/δ) w_j, w_j = |det J| × the rule's weight.
+So a horizon smaller than the spacing of the points is exactly the local model integrated with
+that rule (cell means, DG0, would not be: they move the large ψ⁺ of the crack band's centre onto
+the cell's less damaged side, 6–10% on the peak load at h = ℓ/4–ℓ/2 even for δ → 0). The
+matrix of these weights is built once per mesh with a k-d tree (scipy.spatial.cKDTree) and kept
+as a scipy CSR matrix: rows the points of a rank's owned cells, columns all points of the mesh,
+whose coordinates, weights and (at each damage solve) ψ⁺ values every rank gathers (MPI
+Allgatherv). So the average is the same on any number of ranks. Cost: O(N) memory per rank for
+the N = 3 × cells gathered points, plus the rank's share of the nonzeros, N × (points per
+horizon) ≈ N × 6π (δ/h)² (≈ 1200 at δ = 8h: 170 MB for 4,000 cells at δ = 8h, so keep δ/h
+modest), and one Allgatherv of N doubles per damage solve; fine for the 10³–10⁵ cells of our 2D
+cases at δ ≲ 4h, not beyond (that would need ghost layers of width δ instead of the gather).
 """
 
 from __future__ import annotations
 
 import warnings
 
+import basix
+import basix.ufl
 import numpy as np
 import scipy.sparse
 import ufl
@@ -40,7 +46,6 @@ from mpi4py import MPI
 from scipy.spatial import cKDTree
 
 from dolfinx import fem
-from dolfinx.fem import petsc as fem_petsc
 
 from .damage import DamageField
 
@@ -63,77 +68,80 @@ class NonlocalResolutionWarning(UserWarning):
 
 
 class NonlocalAverage:
-    """The normalised kernel average of a scalar field over the cells of a mesh (DG0)."""
+    """The normalised kernel average of a scalar field over the quadrature points of a mesh.
 
-    def __init__(self, mesh, kernel: str, horizon: float):
+    ``degree``: of the quadrature rule (basix's default scheme for it); the averaged field
+    ``averaged`` lives in the matching quadrature space and must be integrated with ``measure``.
+    """
+
+    def __init__(self, mesh, kernel: str, horizon: float, degree: int = 2):
         if kernel not in KERNELS:
             raise ValueError(f"damage.kernel = {kernel!r}: allowed {', '.join(KERNELS)}")
         if not horizon > 0:
             raise ValueError(f"damage.horizon = {horizon!r} m: must be > 0")
         self.mesh, self.kernel, self.horizon = mesh, kernel, horizon
         self.comm = mesh.comm
-        self.space = fem.functionspace(mesh, ("DG", 0))
+        cell = mesh.basix_cell()
+        self.reference_points, reference_weights = basix.make_quadrature(cell, degree)
+        self.space = fem.functionspace(mesh, basix.ufl.quadrature_element(
+            cell, value_shape=(), points=self.reference_points, weights=reference_weights))
+        self.measure = ufl.dx(metadata={"quadrature_degree": degree})
         self.averaged = fem.Function(self.space, name="averaged_driving_energy")
         tdim = mesh.topology.dim
         owned = mesh.topology.index_map(tdim).size_local
         self.cells = np.arange(owned, dtype=np.int32)
-        self.dofs = self.space.dofmap.list[self.cells, 0]
-        volume = fem_petsc.assemble_vector(fem.form(ufl.TestFunction(self.space) * ufl.dx))
-        self.volumes = volume.array[self.dofs].copy()
-        volume.destroy()
-        geometry = mesh.geometry
-        # vertex coordinates sorted before the mean: a cell's centroid comes out to the last bit
-        # whatever the partition's vertex order, so cells on the horizon edge (ρ = 1, where the
-        # constant kernel jumps) are in or out alike on any number of ranks
-        nodes = geometry.x[geometry.dofmap[self.cells]][:, :, :tdim]
-        self.centroids = np.sort(nodes, axis=1).mean(axis=1)
-        self.counts = np.array(self.comm.allgather(owned))
-        all_centroids = self._gather(self.centroids)
-        all_volumes = self._gather(self.volumes)
-        pairs = cKDTree(self.centroids).sparse_distance_matrix(
-            cKDTree(all_centroids), horizon, output_type="ndarray")
-        weights = KERNELS[kernel](pairs["v"] / horizon) * all_volumes[pairs["j"]]
-        matrix = scipy.sparse.csr_matrix((weights, (pairs["i"], pairs["j"])),
-                                         shape=(owned, len(all_volumes)))
-        self.kernel_masses = np.asarray(matrix.sum(axis=1)).ravel()  # Σ_J ω |J|, m²
+        self.dofs = self.space.dofmap.list[self.cells].ravel()  # point order: cell by cell
+        self.points = self._evaluate(ufl.SpatialCoordinate(mesh)).reshape(-1, tdim)
+        jacobian = np.abs(self._evaluate(ufl.JacobianDeterminant(mesh)))
+        self.weights = (jacobian.reshape(owned, -1) * reference_weights).ravel()  # m²
+        self.counts = np.array(self.comm.allgather(len(self.weights)))
+        all_points = self._gather(self.points)
+        all_weights = self._gather(self.weights)
+        pairs = cKDTree(self.points).sparse_distance_matrix(
+            cKDTree(all_points), horizon, output_type="ndarray")
+        influence = KERNELS[kernel](pairs["v"] / horizon) * all_weights[pairs["j"]]
+        matrix = scipy.sparse.csr_matrix((influence, (pairs["i"], pairs["j"])),
+                                         shape=(len(self.weights), len(all_weights)))
+        self.kernel_masses = np.asarray(matrix.sum(axis=1)).ravel()  # Σ_j ω w_j, m²
         self.matrix = scipy.sparse.diags(1.0 / self.kernel_masses) @ matrix
-        self.neighbours = np.diff(self.matrix.indptr)  # cells in each owned cell's horizon
-        self.source_form = None
+        self.neighbours = np.diff(self.matrix.indptr)  # points in each owned point's horizon
+        self.source = None
         largest = self.comm.allreduce(
             mesh.h(tdim, self.cells).max() if owned else 0.0, op=MPI.MAX)
         if horizon < largest:
             warnings.warn(
                 f"damage.horizon = {horizon!r} m is smaller than the largest cell ({largest:.3g} "
-                f"m): the horizon holds little more than the cell itself, so the average is the "
-                f"local driving force and the kernel hardly matters; use δ ≥ h",
+                f"m): the horizon holds little more than the cell itself, so the average is "
+                f"nearly the local driving force and the kernel hardly matters; use δ ≥ h",
                 NonlocalResolutionWarning, stacklevel=2)
 
+    def _evaluate(self, expression) -> np.ndarray:
+        """An expression at the quadrature points of the owned cells, (cells, points, …)."""
+        return fem.Expression(expression, self.reference_points).eval(self.mesh, self.cells)
+
     def _gather(self, local: np.ndarray) -> np.ndarray:
-        """Owned rows of every rank, in rank order (collective)."""
+        """Rows of every rank, in rank order (collective)."""
         local = np.ascontiguousarray(local, dtype=np.float64)
         row = int(np.prod(local.shape[1:]))
         out = np.empty((int(self.counts.sum()),) + local.shape[1:], dtype=np.float64)
         self.comm.Allgatherv(local, [out, self.counts * row, MPI.DOUBLE])
         return out
 
-    def average(self, cell_means: np.ndarray) -> np.ndarray:
-        """Ȳ on the owned cells for the cell means ψ̄ on the owned cells (collective)."""
-        return self.matrix @ self._gather(cell_means)
+    def average(self, values: np.ndarray) -> np.ndarray:
+        """Ȳ at the owned points for the values at the owned points (collective)."""
+        return self.matrix @ self._gather(values)
 
     def bind(self, source) -> None:
         """The UFL expression (e.g. ψ⁺, J/m³) that :meth:`update` averages into ``averaged``."""
-        self.source_form = fem.form(source * ufl.TestFunction(self.space) * ufl.dx)
+        self.source = fem.Expression(source, self.reference_points)
 
-    def cell_means(self) -> np.ndarray:
-        """ψ̄_K = ∫_K source dx / |K| on the owned cells."""
-        integrals = fem_petsc.assemble_vector(self.source_form)
-        means = integrals.array[self.dofs] / self.volumes
-        integrals.destroy()
-        return means
+    def values(self) -> np.ndarray:
+        """The bound source at the owned points, cell by cell."""
+        return self.source.eval(self.mesh, self.cells).ravel()
 
     def update(self) -> None:
         """averaged ← Ȳ of the bound source at its current state (collective)."""
-        self.averaged.x.array[self.dofs] = self.average(self.cell_means())
+        self.averaged.x.array[self.dofs] = self.average(self.values())
         self.averaged.x.scatter_forward()
 
 
@@ -147,7 +155,8 @@ class NonlocalDamageField(DamageField):
     def setup(self, model, driving_energy, linear_solver: str = "lu",
               prefix: str = "damage_") -> None:
         self.average.bind(driving_energy)
-        super().setup(model, self.average.averaged, linear_solver, prefix)
+        super().setup(model, self.average.averaged, linear_solver, prefix,
+                      driving_measure=self.average.measure)
 
     def solve(self) -> int:
         """Average ψ⁺ of the current displacement, then minimise in d as the local field does."""

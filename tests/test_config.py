@@ -552,6 +552,10 @@ DAMAGED = merged(MINIMAL, {"damage": {"model": "local"}})
     ({"damage": {"model": "peridynamic"}}, ["damage.model = 'peridynamic'", "none, local"]),
     ({"damage": {"residual_stiffness": 0.5}}, ["damage.residual_stiffness = 0.5",
                                                "0 <= value < 0.1"]),
+    ({"damage": {"model": "nonlocal", "kernel": "gaussian"}},
+     ["damage.kernel = 'gaussian'", "constant, conical, cubic"]),
+    ({"damage": {"model": "nonlocal", "horizon": 0.0}}, ["damage.horizon = 0.0 m", "> 0"]),
+    ({"damage": {"model": "nonlocal", "horizon": -0.02}}, ["damage.horizon = -0.02 m", "> 0"]),
     ({"heterogeneity": {"fields": ["T"], "weibull_shape": 0.0}},
      ["heterogeneity.weibull_shape = 0.0", "> 0"]),
     ({"heterogeneity": {"fields": ["T"], "weibull_shape": -2.0}},
@@ -604,6 +608,12 @@ def test_length_scale_follows_the_strength_relation():
                                                "tensile_strength": 5e6}}))
     E, nu = case["rock.young_modulus"], case["rock.poisson_ratio"]
     assert case["damage.length_scale"] == pytest.approx(3 * 100.0 * E / (1 - nu**2) / (8 * 25e12))
+
+
+def test_horizon_defaults_to_the_length_scale():
+    case = from_dict(merged(DAMAGED, {"damage": {"model": "nonlocal", "length_scale": 0.03}}))
+    assert case["damage.horizon"] == 0.03
+    assert case["damage.kernel"] == "conical"
 
 
 @pytest.mark.parametrize("crack, fragments", [
