@@ -30,13 +30,12 @@ def prepare(spec: dict):
     case = config.load(ROOT / spec["case"])
     overrides = dict(spec.get("set", {}))
     case = case.with_overrides(overrides)
-    material = verification.material(case)
     if "end_at_degree" in spec:
-        solution = analytical.Terzaghi(material, case["domain.height"],
+        solution = analytical.Terzaghi(verification.material(case), case["domain.height"],
                                        case["boundary.top.normal_stress"])
         overrides["time.end"] = solution.time_for_degree(spec["end_at_degree"])
     if "diffusion_number" in spec:
-        c = material.consolidation_coefficient
+        c = verification.material(case).consolidation_coefficient  # needs α > 0
         overrides["time.dt"] = spec["diffusion_number"] * case["domain.mesh_size"] ** 2 / c
     case = case.with_overrides(overrides)
     return case, overrides

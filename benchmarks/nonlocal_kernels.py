@@ -1,0 +1,151 @@
+"""Nonlocal damage: how the kernel and the horizon δ change the peak load of a cracked plate.
+
+Case: benchmarks/cases/centre_crack.toml, the quarter of a plate 20ℓ × 24ℓ with a centre crack
+2a = 8ℓ (a/b = 0.4), ℓ = 10 mm, AT1, pulled at its ends under displacement control (60 steps
+of 1 µm, about 2.7% of the local peak's displacement). The stress at the crack tip is far from
+uniform, so the average of ψ⁺ matters there. Runs: the local model and the nonlocal one for
+each kernel (constant, conical, cubic) × δ/ℓ = 0.5, 1, 2, on two structured meshes, h/ℓ = 1/2
+and 1/3 (h = ℓ/4 with δ = 2ℓ would need ~14 million kernel weights per run, see
+hfcoupled/nonlocal_damage.py).
+
+References:
+
+- the local limit, LEFM (Griffith–Irwin): the remote stress at which K_I = σ sqrt(πa) F(a/b)
+  reaches K_IC = sqrt(E' G_c), F = (1 − 0.025 α² + 0.06 α⁴) sqrt(sec(πα/2)) for the centre
+  crack in a strip (Tada, Paris & Irwin, The Stress Analysis of Cracks Handbook, 3rd ed., 2000,
+  part 2; 0.1% for an infinitely long strip under uniform stress, our plate is 1.2 times as
+  high as wide and pulled by a uniform displacement), given with
+  the nominal G_c and with the mesh's effective G_c (1 + 3h/(8ℓ)) (DESIGN.md §3);
+- the nonlocal runs against the local run on the same mesh (what averaging changes), and the
+  dissipated energy against G_c (1 + 3h/(8ℓ)) × the crack's new length (half band: (b − a)/2
+  minus the tip's quarter cap πℓ/8).
+
+    .venv/bin/python benchmarks/nonlocal_kernels.py          # ~6-10 min on 2 cores
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import tomllib
+
+import numpy as np
+
+import _common as C
+
+NAME = "nonlocal_kernels"
+CASE = "benchmarks/cases/centre_crack.toml"
+KERNELS = ["constant", "conical", "cubic"]
+HORIZONS = [0.5, 1.0, 2.0]  # δ/ℓ
+MESHES = [1 / 2, 1 / 3]  # h/ℓ
+COLUMNS = ["time", "force_top", "dissipated_energy", "staggered_iterations", "damage_iterations",
+           "crack_length"]
+
+
+def geometry() -> dict:
+    case = tomllib.loads((C.ROOT / CASE).read_text())
+    crack = case["damage"]["initial_cracks"][0]
+    rock = case["rock"]
+    return {"ell": case["damage"]["length_scale"], "b": case["domain"]["width"],
+            "a": crack["end"][0] - crack["start"][0], "E": rock["young_modulus"],
+            "nu": rock["poisson_ratio"], "G_c": rock["critical_energy_release_rate"],
+            "step_m": case["time"]["dt"] * case["boundary"]["top"]["displacement_rate"]}
+
+
+def lefm_peak_force(g: dict, energy_release_rate: float) -> float:
+    """Force on the quarter's top side (N/m) at which K_I = K_IC, uniform remote stress."""
+    alpha = g["a"] / g["b"]
+    shape = (1 - 0.025 * alpha**2 + 0.06 * alpha**4) * math.sqrt(1 / math.cos(math.pi * alpha / 2))
+    toughness = math.sqrt(g["E"] / (1 - g["nu"] ** 2) * energy_release_rate)
+    return toughness / (math.sqrt(math.pi * g["a"]) * shape) * g["b"]
+
+
+def spec(h_over_ell: float, kernel: str | None, horizon: float | None, ell: float) -> dict:
+    overrides = {"domain.mesh_size": h_over_ell * ell}
+    name = f"h=l/{round(1 / h_over_ell)} "
+    if kernel is None:
+        name += "local"
+    else:
+        overrides.update({"damage.model": "nonlocal", "damage.kernel": kernel,
+                          "damage.horizon": horizon * ell})
+        name += f"{kernel} d/l={horizon:g}"
+    return {"name": name, "case": CASE, "set": overrides, "columns": COLUMNS}
+
+
+def digest(out: dict, g: dict, h_over_ell: float, kernel, horizon) -> dict:
+    col = {k: np.asarray(v) for k, v in out["columns"].items()}
+    force = np.abs(col["force_top"])
+    peak = int(np.argmax(force))
+    s = out["summary"]["damage"]
+    effective = g["G_c"] * (1 + 3 * h_over_ell / 8)
+    new_crack = (g["b"] - g["a"]) / 2 - math.pi * g["ell"] / 8
+    return {"h_over_ell": h_over_ell, "kernel": kernel, "horizon_over_ell": horizon,
+            "cells": out["summary"]["cells"], "steps": out["summary"]["steps"],
+            "peak_force_N_per_m": float(force[peak]), "peak_step": peak,
+            "final_force_over_peak": float(force[-1] / force[peak]),
+            "dissipated_energy_J_per_m": float(col["dissipated_energy"][-1]
+                                              - col["dissipated_energy"][0]),
+            "dissipation_reference_J_per_m": effective * new_crack,
+            "crack_length_increase_m": float(col["crack_length"][-1] - col["crack_length"][0]),
+            "staggered_iterations": int(col["staggered_iterations"].sum()),
+            "staggered_iterations_peak_step": int(col["staggered_iterations"].max()),
+            "damage_iterations": int(col["damage_iterations"].sum()),
+            "summary_kernel": s.get("kernel"), "summary_horizon_m": s.get("horizon_m"),
+            "wall_s": out["wall_s"]}
+
+
+def compute(jobs: int) -> dict:
+    g = geometry()
+    plan = [(h, None, None) for h in MESHES] + [
+        (h, k, d) for h in MESHES for k in KERNELS for d in HORIZONS]
+    outs = C.run_specs([spec(h, k, d, g["ell"]) for h, k, d in plan], jobs=jobs, label=NAME)
+    runs = [digest(out, g, *p) for out, p in zip(outs, plan)]
+    local = {r["h_over_ell"]: r for r in runs if r["kernel"] is None}
+    for r in runs:
+        r["peak_over_local"] = r["peak_force_N_per_m"] / local[r["h_over_ell"]][
+            "peak_force_N_per_m"]
+        r["peak_over_lefm"] = r["peak_force_N_per_m"] / lefm_peak_force(g, g["G_c"])
+        r["peak_over_lefm_effective"] = r["peak_force_N_per_m"] / lefm_peak_force(
+            g, g["G_c"] * (1 + 3 * r["h_over_ell"] / 8))
+    return {"machine": C.machine(), "setup": {**g, "case": CASE, "kernels": KERNELS,
+                                              "horizons_over_ell": HORIZONS,
+                                              "meshes_h_over_ell": MESHES,
+                                              "lefm_peak_force_N_per_m": lefm_peak_force(
+                                                  g, g["G_c"])},
+            "runs": runs}
+
+
+def plot(res: dict) -> None:
+    plt = C.pyplot()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.6))
+    markers = {"constant": "s", "conical": "^", "cubic": "o"}
+    lefm = res["setup"]["lefm_peak_force_N_per_m"]
+    for h, style in zip(res["setup"]["meshes_h_over_ell"], ["--", "-"]):
+        runs = [r for r in res["runs"] if r["h_over_ell"] == h]
+        local = next(r for r in runs if r["kernel"] is None)
+        for kernel in res["setup"]["kernels"]:
+            mine = sorted((r for r in runs if r["kernel"] == kernel),
+                          key=lambda r: r["horizon_over_ell"])
+            left.plot([0] + [r["horizon_over_ell"] for r in mine],
+                      [local["peak_force_N_per_m"] / lefm]
+                      + [r["peak_force_N_per_m"] / lefm for r in mine], style,
+                      marker=markers[kernel], label=f"{kernel}, h = ℓ/{round(1 / h)}")
+            right.plot([0] + [r["horizon_over_ell"] for r in mine],
+                       [local["dissipated_energy_J_per_m"] / local[
+                           "dissipation_reference_J_per_m"]]
+                       + [r["dissipated_energy_J_per_m"] / r["dissipation_reference_J_per_m"]
+                          for r in mine], style, marker=markers[kernel])
+    left.axhline(1.0, color="k", lw=0.8)
+    left.set_xlabel("δ/ℓ (0: local)")
+    left.set_ylabel("peak force / LEFM (nominal G_c)")
+    left.legend(ncol=2)
+    right.axhline(1.0, color="k", lw=0.8)
+    right.set_xlabel("δ/ℓ (0: local)")
+    right.set_ylabel("dissipated energy / G_c,eff × new crack")
+    fig.suptitle("Centre-cracked plate (a/b = 0.4, a = 4ℓ), AT1: nonlocal kernels")
+    fig.tight_layout()
+    C.save_figure(fig, f"{NAME}.png")
+
+
+if __name__ == "__main__":
+    sys.exit(C.benchmark_main(NAME, __doc__.splitlines()[0], compute, plot))
