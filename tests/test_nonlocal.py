@@ -81,6 +81,21 @@ def test_kernel_mass_is_the_lattice_sum_and_tends_to_the_integral(kernel):
     assert expected == pytest.approx(nl.kernel_mass(kernel, delta), rel=tolerance)
 
 
+def test_tiny_horizon_returns_the_field_where_the_form_integrates_it():
+    """Each point alone in its horizon: Ȳ = the field, value for value at the points of the
+    measure the damage form uses (catches a mismatch of point order and dof order)."""
+    mesh = meshing.rectangle(COMM, 1.0, 1.0, 0.1).mesh
+    x = ufl.SpatialCoordinate(mesh)
+    with pytest.warns(nl.NonlocalResolutionWarning):
+        average = nl.NonlocalAverage(mesh, "conical", 1e-6)
+    field = x[0] ** 2 + 3.0 * x[1]
+    average.bind(field)
+    average.update()
+    assert COMM.allreduce(average.neighbours.max(), op=MPI.MAX) == 1
+    mismatch = fem.assemble_scalar(fem.form((average.averaged - field) ** 2 * average.measure))
+    assert COMM.allreduce(mismatch, op=MPI.SUM) < 1e-24
+
+
 def test_horizon_below_the_cell_size_is_warned_about():
     mesh = meshing.rectangle(COMM, 1.0, 1.0, 0.1, structured=True).mesh
     with pytest.warns(nl.NonlocalResolutionWarning, match="damage.horizon = 0.05 m"):
