@@ -90,23 +90,21 @@ def _findings(res) -> str:
         "its tip and the process zone in front of it is of size ℓ, so the plate behaves as "
         "if the crack were longer, which lowers the peak, while the mesh's effective G_c "
         "raises it; LEFM is met only for a ≫ ℓ.")
-    spread = {}
-    for d in s["horizons_over_ell"]:
-        values = [by[(fine, k, d)]["peak_over_local"] - 1 for k in s["kernels"]]
-        spread[d] = values
     per_kernel = "; ".join(
         f"{k}: " + ", ".join(f"{R.pct(by[(fine, k, d)]['peak_over_local'] - 1, 1)}"
                              for d in s["horizons_over_ell"]) for k in s["kernels"])
     lines.append(
         f"*Horizon and kernel.* Against the local run on the finer mesh (h = ℓ/{round(1 / fine)}),"
         f" the peak force changes by, for δ/ℓ = "
-        f"{', '.join(f'{d:g}' for d in s['horizons_over_ell'])}: {per_kernel}. Averaging "
-        "replaces the tip's concentrated ψ⁺ by its mean over the horizon, which is lower where "
-        "ψ⁺ peaks, so more load is needed before the damage starts and runs: the peak grows "
-        "with δ. For one δ the kernels differ in how far they reach: their mean squared "
-        "radius, δ² ∫ω ρ³ dρ / ∫ω ρ dρ, is 0.50 δ² (constant), 0.30 δ² (conical) and 0.24 δ² "
-        "(cubic), so the constant kernel averages over the widest region and the cubic one "
-        "over the narrowest; a kernel is roughly a constant one of radius sqrt(2 × that).")
+        f"{', '.join(f'{d:g}' for d in s['horizons_over_ell'])}: {per_kernel}. The average "
+        "takes in ψ⁺ from inside the initial crack's damage band, where the strain of the open "
+        "crack concentrates and ψ⁺ is large, and hands it to the material within δ of the "
+        "band: ahead of the tip the damage starts earlier (the peak falls as δ grows), and "
+        "beside the band it spreads "
+        "(the dissipated energy rises). For one δ the kernels differ in how far they reach: "
+        "their mean squared radius, δ² ∫ω ρ³ dρ / ∫ω ρ dρ, is 0.50 δ² (constant), 0.30 δ² "
+        "(conical) and 0.24 δ² (cubic), so the constant kernel changes the result most and "
+        "the cubic one least.")
     coarse = max(meshes)
     mesh_change = ", ".join(
         f"{k} {R.pct(by[(fine, k, 1.0)]['peak_over_local'] - by[(coarse, k, 1.0)]['peak_over_local'], 1)}"
