@@ -19,7 +19,8 @@ import time
 import _common as C
 
 BENCHMARKS = ["terzaghi_convergence", "terzaghi_time_order", "mandel_convergence",
-              "early_time_oscillation", "damage_bar", "solver_performance"]
+              "early_time_oscillation", "damage_bar", "nonlocal_kernels",
+              "solver_performance"]
 
 
 def main(argv=None) -> int:
