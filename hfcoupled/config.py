@@ -27,7 +27,8 @@ MECHANICAL_CONDITIONS = ("free", "roller", "fixed", "traction", "rigid_plate", "
 DAMAGE_MODELS = ("none", "local")
 DAMAGE_FUNCTIONALS = ("AT1", "AT2")
 DAMAGE_SPLITS = ("volumetric_deviatoric", "spectral")
-HETEROGENEOUS_FIELDS = ("G_c", "T")
+#: heterogeneous properties; the i-th of them is drawn with seed heterogeneity.seed + i
+HETEROGENEOUS_FIELDS = ("G_c", "T", "E")
 HYDRAULIC_CONDITIONS = ("no_flow", "drained")
 BENCHMARKS = ("none", "terzaghi", "mandel")
 
@@ -176,11 +177,13 @@ def _keys() -> list[Key]:
           "damage profile of the functional across them (AT1: (1 − r/2ℓ)² for r < 2ℓ, AT2: "
           "exp(−r/ℓ)), also as the irreversibility bound."),
         # --- heterogeneity
-        K("heterogeneity.fields", list, [], "-", "array of names from G_c, T",
+        K("heterogeneity.fields", list, [], "-", "array of names from G_c, T, E",
           "Properties drawn from a Weibull law around their nominal value (mean preserved): "
-          "G_c (rock.critical_energy_release_rate), T (rock.tensile_strength). Each gets its "
-          "own field (seeds seed, seed + 1). With T or G_c varying, ℓ follows the AT1/AT2 "
-          "strength relation cell by cell unless damage.length_scale is given.",
+          "G_c (rock.critical_energy_release_rate), T (rock.tensile_strength), E "
+          "(rock.young_modulus). Each gets its own field (seeds seed, seed + 1, seed + 2). "
+          "With any of them varying, ℓ follows the AT1/AT2 strength relation cell by cell "
+          "unless damage.length_scale is given. G_c and T need damage.model = 'local'; E also "
+          "acts without damage (drained stiffness; ν, α, M stay uniform).",
           lambda v: all(isinstance(x, str) and x in HETEROGENEOUS_FIELDS for x in v)
           and len(set(v)) == len(v)),
         K("heterogeneity.weibull_shape", float, 5.0, "-", "> 0",
@@ -413,9 +416,15 @@ def _cross_checks(case: Case) -> list[str]:
                       f"{c['rock.critical_energy_release_rate']!r} J/m^2 is not allowed together "
                       f"with rock.fracture_toughness = {c['rock.fracture_toughness']!r} Pa m^0.5: "
                       f"they must agree, G_c = K_IC² (1 − ν²)/E = {irwin:.6g} J/m^2; give one")
-    if c["heterogeneity.fields"] and c["damage.model"] == "none":
+    damage_only = [x for x in c["heterogeneity.fields"] if x in ("G_c", "T")]
+    if damage_only and c["damage.model"] == "none":
         errors.append(f"heterogeneity.fields = {c['heterogeneity.fields']!r} is not allowed with "
-                      "damage.model = 'none': G_c and T only act through the damage field")
+                      "damage.model = 'none': G_c and T only act through the damage field "
+                      "(E alone is allowed)")
+    if c["heterogeneity.fields"] and c["case.benchmark"] != "none":
+        errors.append(f"heterogeneity.fields = {c['heterogeneity.fields']!r} is not allowed with "
+                      f"case.benchmark = {c['case.benchmark']!r}: the analytical solution is "
+                      "for uniform rock")
     if "T" in c["heterogeneity.fields"] and "damage.length_scale" in case.explicit:
         errors.append("heterogeneity.fields contains 'T' while damage.length_scale is given: a "
                       "fixed ℓ cannot honour a varying strength; leave damage.length_scale out")

@@ -95,7 +95,7 @@ class DamageModel:
 
     model: str
     energy_release_rate: object  # G_c, J/m² (float or fem.Function for heterogeneity)
-    length_scale: float           # ℓ, m
+    length_scale: object          # ℓ, m (float or DG0 fem.Function for heterogeneity)
     residual_stiffness: float = 1e-6
     split: str = "volumetric_deviatoric"
     compression_factor: float = 0.0  # γ*
@@ -118,7 +118,11 @@ class DamageModel:
 
 
 def strain_energy_split(eps, young_modulus, poisson_ratio, split: str, gamma: float = 0.0):
-    """(ψ⁺, ψ⁻) in J/m³ for the plane-strain strain tensor ``eps`` (2×2 UFL expression)."""
+    """(ψ⁺, ψ⁻) in J/m³ for the plane-strain strain tensor ``eps`` (2×2 UFL expression).
+
+    ``young_modulus`` E (Pa) is a number or, for heterogeneous rock, a UFL expression (a DG0
+    field); ν and γ* are numbers (γ* does not depend on E, see :func:`compression_factor`).
+    """
     E, nu = young_modulus, poisson_ratio
     K = E / (3 * (1 - 2 * nu))
     G = E / (2 * (1 + nu))

@@ -215,6 +215,71 @@ def weibull_multipliers(mesh: dmesh.Mesh, shape: float, seed: int,
     return multiplier
 
 
+def weibull_law(shape: float):
+    """The Weibull(m) law of the multipliers: ``scipy.stats.weibull_min(m, scale=λ_0)``."""
+    m = _check_shape(shape)
+    return stats.weibull_min(m, scale=_weibull_scale(m))
+
+
+def field_statistics(multiplier: fem.Function, shape: float,
+                     correlation_length: float = 0.0) -> dict:
+    """How well a sampled field of multipliers follows its Weibull(m) law (the same on all ranks).
+
+    The values of the owned cells are gathered (one per cell of the global mesh) and sorted, so
+    that every number below is independent of the partition to the last bit.
+
+    Returns a dict:
+        ``cells``: number of values n; ``mean``: their mean (1 in law);
+        ``index_measured``: their coefficient of variation std/mean (population std);
+        ``index_formula``: h(m) of :func:`weibull_index`; ``index_relative_error``:
+        index_measured/index_formula − 1;
+        ``ks_statistic``: the Kolmogorov–Smirnov distance D = sup |F_n − F| between the
+        empirical CDF of the n values and the Weibull(m, λ_0) CDF (``scipy.stats.kstest``);
+        ``ks_samples``: the number of independent values N the p-value assumes;
+        ``ks_pvalue``: P(D_N ≥ D) under the exact two-sided KS law of N samples
+        (``scipy.stats.kstwo``).
+
+    Cell-wise fields (ℓ_c = 0) have independent values: N = n and the p-value is that of the
+    textbook KS test. The values of a correlated field are not independent, and the KS law of
+    n values would reject a perfectly Weibull field (the empirical CDF of one realisation
+    wanders like that of far fewer samples). N is then the effective number of independent
+    values of a field with covariance exp(−r²/ℓ_c²) on a domain of area A, N = A/(π ℓ_c²)
+    (the variance of the domain average of such a field is σ²π ℓ_c²/A, as for N independent
+    values; rounded down, between 1 and n). For the empirical CDF the effective number is
+    somewhat larger (the correlation of the indicators 1{λ ≤ s} is weaker than that of the
+    field), so this p-value errs on the high side: a small one is still a rejection, a large
+    one only says the field is not inconsistent with the law at that sample size.
+    benchmarks/heterogeneity_statistics.py measures how often either p-value falls below 0.05
+    over many seeds.
+    """
+    m = _check_shape(shape)
+    length = _check_correlation_length(correlation_length)
+    space = multiplier.function_space
+    mesh = space.mesh
+    owned = np.arange(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
+    local = multiplier.x.array[space.dofmap.list[owned, 0]]
+    gathered = mesh.comm.gather(local, root=0)
+    lower, upper = _global_box(mesh)  # min/max are exact: the area is the same on all ranks
+    result = None
+    if mesh.comm.rank == 0:
+        values = np.sort(np.concatenate(gathered))
+        n = values.size
+        if length == 0.0:
+            samples = n
+        else:
+            area = float(np.prod(upper - lower))
+            samples = int(min(n, max(1.0, area / (math.pi * length**2))))
+        distance = float(stats.kstest(values, weibull_law(m).cdf).statistic)
+        mean = float(values.mean())
+        index = float(values.std() / mean)
+        formula = weibull_index(m)
+        result = {"cells": int(n), "mean": mean, "index_measured": index,
+                  "index_formula": formula, "index_relative_error": index / formula - 1.0,
+                  "ks_statistic": distance, "ks_samples": samples,
+                  "ks_pvalue": float(stats.kstwo.sf(distance, samples))}
+    return mesh.comm.bcast(result, root=0)
+
+
 def _cellwise_uniforms(keys: np.ndarray, seed: int) -> np.ndarray:
     """Uniform numbers on [0, 1) for the cells with these global keys, block by block."""
     values = np.empty(keys.size)

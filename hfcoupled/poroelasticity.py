@@ -24,6 +24,14 @@ Rigid plates (Mandel's problem) carry a given total force with a uniform unknown
 displacement U. The step is linear in U, so it is solved twice on the same matrix — once with
 U = 0 and the loads, once with U = 1 and nothing else — and combined so that the consistent
 reaction force equals the applied force.
+
+Heterogeneous stiffness: with a ``young_modulus_multiplier`` λ_E (a DG0 field, dimensionless),
+Young's modulus is E(x) = E λ_E(x) and the whole drained stiffness C(x) = λ_E(x) C scales with
+it (ν uniform). Everything derived from C follows cell by cell: the effective stress, the
+damage split ψ± (its moduli), the in-situ strain ε_0 = C(x)⁻¹ σ'_0 = ε_0(E)/λ_E (so that the
+uniform in-situ stress stays in equilibrium and an unloaded model at rest), the undrained
+response (α, M uniform) and the drained bulk modulus of the fixed-stress preconditioner block.
+Only the pressure scaling s = G uses the nominal E (it is a change of unknown, not physics).
 """
 
 from __future__ import annotations
@@ -108,8 +116,11 @@ class Poroelasticity:
                  linear_solver: str = "mumps", rtol: float = 1e-10, max_iterations: int = 500,
                  options_prefix: str = "biot_", insitu_stress=((0.0, 0.0), (0.0, 0.0)),
                  damage_model=None, damage=None, newton_rtol: float = 1e-9,
-                 newton_max_iterations: int = 25):
+                 newton_max_iterations: int = 25, young_modulus_multiplier=None):
         self.domain, self.rock, self.sides = domain, rock, sides
+        # E(x) = rock.young_modulus × λ_E(x): a DG0 fem.Function, or 1 (uniform rock)
+        self.young_modulus_multiplier = young_modulus_multiplier
+        self._stiffness = 1.0 if young_modulus_multiplier is None else young_modulus_multiplier
         # Total in-situ stress σ_0 (Pa, tension positive) and the damage it may feel: with no
         # damage the problem is linear and σ_0, in equilibrium by itself, drops out.
         self.insitu_stress = np.asarray(insitu_stress, dtype=float)
@@ -155,10 +166,17 @@ class Poroelasticity:
     # ------------------------------------------------------------------ forms
     def _elastic_stress(self, eps):
         r = self.rock
-        return 2 * r.shear_modulus * eps + r.lame_lambda * ufl.tr(eps) * ufl.Identity(2)
+        return self._stiffness * (2 * r.shear_modulus * eps
+                                  + r.lame_lambda * ufl.tr(eps) * ufl.Identity(2))
+
+    @property
+    def young_modulus(self):
+        """E(x) (Pa): a float, or a UFL expression (DG0) when heterogeneous."""
+        return self.rock.young_modulus * self._stiffness
 
     def insitu_strain(self) -> np.ndarray:
-        """ε_0 = C⁻¹ : (σ_0 + α p_0 I), plane strain (the strain of the effective in-situ stress)."""
+        """ε_0 = C⁻¹ : (σ_0 + α p_0 I) for the nominal E, plane strain (the strain of the
+        effective in-situ stress); :meth:`total_strain` divides it by λ_E cell by cell."""
         r = self.rock
         E, nu = r.young_modulus, r.poisson_ratio
         s = self.insitu_stress + r.biot_coefficient * self.initial_pore_pressure * np.eye(2)
@@ -169,7 +187,8 @@ class Poroelasticity:
 
     def total_strain(self, u):
         """ε_0 + ε(u): what the damage split sees."""
-        return ufl.as_matrix(self.insitu_strain().tolist()) + ufl.sym(ufl.grad(u))
+        return ufl.as_matrix(self.insitu_strain().tolist()) / self._stiffness + ufl.sym(
+            ufl.grad(u))
 
     def stress_increment(self, u):
         """σ' − σ'_0: effective stress over its in-situ value (Pa).
@@ -183,8 +202,8 @@ class Poroelasticity:
 
         m, r = self.damage_model, self.rock
         eps = ufl.variable(self.total_strain(u))
-        positive, negative = strain_energy_split(eps, r.young_modulus, r.poisson_ratio, m.split,
-                                                 m.compression_factor)
+        positive, negative = strain_energy_split(eps, self.young_modulus, r.poisson_ratio,
+                                                 m.split, m.compression_factor)
         stress = ufl.diff(m.degradation(self.damage) * positive + negative, eps)
         s0 = self.insitu_stress + r.biot_coefficient * self.initial_pore_pressure * np.eye(2)
         return stress - ufl.as_matrix(s0.tolist())
@@ -195,7 +214,7 @@ class Poroelasticity:
 
         m, r = self.damage_model, self.rock
         u, _ = ufl.split(self.state)
-        positive, _ = strain_energy_split(self.total_strain(u), r.young_modulus,
+        positive, _ = strain_energy_split(self.total_strain(u), self.young_modulus,
                                           r.poisson_ratio, m.split, m.compression_factor)
         return positive
 
@@ -232,7 +251,7 @@ class Poroelasticity:
         self.jacobian = fem.form(ufl.derivative(residual, self.state, trial))
 
         # The fixed-stress preconditioner: displacement block plus an SPD pressure block.
-        K_fs = r.plane_strain_bulk_modulus
+        K_fs = r.plane_strain_bulk_modulus * self._stiffness  # per cell when E varies
         _, p_trial = ufl.split(trial)
         p_trial = self.pressure_scale * p_trial
         a_pre = ufl.derivative(mechanical, self.state, trial) + (

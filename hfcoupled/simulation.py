@@ -55,36 +55,60 @@ def insitu_stress(case: config.Case) -> np.ndarray:
     return -np.diag([sx, sy])
 
 
-def damage_properties(case: config.Case, mesh):
+#: heterogeneous property → (case key of its nominal value, output name, unit)
+PROPERTIES = {"G_c": ("rock.critical_energy_release_rate", "critical_energy_release_rate",
+                      "J/m^2"),
+              "T": ("rock.tensile_strength", "tensile_strength", "Pa"),
+              "E": ("rock.young_modulus", "young_modulus", "Pa")}
+
+
+def property_multipliers(case: config.Case, mesh) -> dict:
+    """The Weibull multiplier λ (DG0, mean 1) of each property in heterogeneity.fields.
+
+    The i-th name of config.HETEROGENEOUS_FIELDS (G_c, T, E) is drawn with the seed
+    heterogeneity.seed + i: the fields are independent of each other, and each is fixed by the
+    seed whatever the other fields chosen and whatever the number of ranks.
+    """
+    return {name: heterogeneity.weibull_multipliers(
+        mesh, case["heterogeneity.weibull_shape"], case["heterogeneity.seed"] + offset,
+        case["heterogeneity.correlation_length"])
+        for offset, name in enumerate(config.HETEROGENEOUS_FIELDS)
+        if name in case["heterogeneity.fields"]}
+
+
+def damage_properties(case: config.Case, multipliers: dict):
     """G_c (J/m²) and ℓ (m) of the damage energy: numbers, or DG0 fields when heterogeneous.
 
-    A heterogeneous T or G_c keeps the strength relation cell by cell: ℓ = ℓ_0 (G_c/G_c0)
-    (T_0/T)², with ℓ_0 = damage.length_scale, unless ℓ was given explicitly.
+    Heterogeneous G_c, T or E keep the strength relation cell by cell: ℓ ∝ G_c E / T², i.e.
+    ℓ = ℓ_0 λ_Gc λ_E / λ_T², with ℓ_0 = damage.length_scale, unless ℓ was given explicitly
+    (then the AT1 strength sqrt(3 G_c E'/(8 ℓ)) varies as sqrt(λ_Gc λ_E)).
     """
     gc, ell = case["rock.critical_energy_release_rate"], case["damage.length_scale"]
-    fields = case["heterogeneity.fields"]
-    if not fields:
+    if not multipliers:
         return gc, ell
-    space = fem.functionspace(mesh, ("DG", 0))
-    multiplier = {}
-    for offset, name in enumerate(config.HETEROGENEOUS_FIELDS):
-        if name in fields:
-            multiplier[name] = heterogeneity.weibull_multipliers(
-                mesh, case["heterogeneity.weibull_shape"], case["heterogeneity.seed"] + offset,
-                case["heterogeneity.correlation_length"]).x.array
+    space = next(iter(multipliers.values())).function_space
+    lam = {name: multipliers[name].x.array if name in multipliers else 1.0
+           for name in config.HETEROGENEOUS_FIELDS}
     gc_field = fem.Function(space, name="critical_energy_release_rate")
-    gc_field.x.array[:] = gc * multiplier.get("G_c", 1.0)
+    gc_field.x.array[:] = gc * lam["G_c"]
     if "damage.length_scale" in case.explicit:
         return gc_field, ell
     ell_field = fem.Function(space, name="length_scale")
-    ell_field.x.array[:] = ell * multiplier.get("G_c", 1.0) / multiplier.get("T", 1.0) ** 2
+    ell_field.x.array[:] = ell * lam["G_c"] * lam["E"] / lam["T"] ** 2
     return gc_field, ell_field
 
 
 def build_problem(case: config.Case, comm: MPI.Comm = MPI.COMM_WORLD):
     """The Biot problem of a case and, with damage, its damage field (else None)."""
+    problem, field, _ = _build(case, comm)
+    return problem, field
+
+
+def _build(case: config.Case, comm: MPI.Comm):
+    """:func:`build_problem` and the property multipliers (:func:`property_multipliers`)."""
     domain = meshing.rectangle(comm, case["domain.width"], case["domain.height"],
                                case["domain.mesh_size"], case["domain.structured"])
+    multipliers = property_multipliers(case, domain.mesh)
     r = case.rock
     rock = BiotRock(r.young_modulus, r.poisson_ratio, r.biot_coefficient, r.biot_modulus,
                     r.permeability, case["fluid.viscosity"])
@@ -93,7 +117,7 @@ def build_problem(case: config.Case, comm: MPI.Comm = MPI.COMM_WORLD):
         "hydraulic", "pressure")}) for side in config.SIDES}
     model = None
     if case["damage.model"] != "none":
-        gc, ell = damage_properties(case, domain.mesh)
+        gc, ell = damage_properties(case, multipliers)
         model = damage.DamageModel(
             model=case["damage.functional"], energy_release_rate=gc, length_scale=ell,
             residual_stiffness=case["damage.residual_stiffness"], split=case["damage.split"],
@@ -105,11 +129,11 @@ def build_problem(case: config.Case, comm: MPI.Comm = MPI.COMM_WORLD):
         scheme=case["time.scheme"], linear_solver=case["solver.linear"],
         rtol=case["solver.rtol"], max_iterations=case["solver.max_iterations"],
         insitu_stress=insitu_stress(case), damage_model=model,
-        damage=field.d if field else None)
+        damage=field.d if field else None, young_modulus_multiplier=multipliers.get("E"))
     if model:
         field.setup(model, problem.driving_energy(), case["damage.linear_solver"])
         field.add_cracks([(c["start"], c["end"]) for c in case["damage.initial_cracks"]])
-    return problem, field
+    return problem, field, multipliers
 
 
 def run(case: config.Case | str | Path, output_dir: str | Path | None = None,
@@ -123,11 +147,12 @@ def run(case: config.Case | str | Path, output_dir: str | Path | None = None,
     if not isinstance(case, config.Case):
         case = config.load(case)
     started = _time.perf_counter()
-    problem, field = build_problem(case, comm)
+    problem, field, multipliers = _build(case, comm)
     check = verification.for_case(case, problem)  # may raise CaseError: nothing written yet
     output = OutputDirectory(output_dir, comm, overwrite) if output_dir is not None else None
     try:
-        result = _time_loop(case, problem, field, check, output, quiet, started)
+        result = _time_loop(case, problem, field, multipliers, check, output, quiet,
+                            started)
     except BaseException as error:
         if output is not None:
             output.fail(f"{type(error).__name__}: {error}")
@@ -137,7 +162,7 @@ def run(case: config.Case | str | Path, output_dir: str | Path | None = None,
     return result
 
 
-def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
+def _time_loop(case, problem, field, multipliers, check, output, quiet, started) -> Result:
     comm = problem.comm
     say = (lambda text: None) if quiet or comm.rank != 0 else (
         lambda text: print(text, flush=True))
@@ -155,6 +180,7 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
     columns += check.columns
     table = Table(columns)
     fields = _FieldWriter(problem, field, output)
+    _write_properties(case, field, multipliers, output)
     profiles = _Profiles(case, problem, output)
     if output is not None:
         output.write_text("case.toml", case.to_toml())
@@ -263,6 +289,8 @@ def _time_loop(case, problem, field, check, output, quiet, started) -> Result:
                "pore_pressure_max_Pa": table.column("pore_pressure_max")[-1]}
     if problem.plate_side is not None:
         summary["plate_displacement_m"] = problem.plate_displacement
+    if multipliers:
+        summary["heterogeneity"] = _heterogeneity_summary(case, multipliers)
     if field is not None:
         summary["damage"] = _damage_summary(case, field, table)
     bench = check.summary()
@@ -291,13 +319,14 @@ def _damage_summary(case, field, table) -> dict:
                "crack_length_m": table.column("crack_length")[-1],
                "dissipated_energy_J_per_m": table.column("dissipated_energy")[-1],
                "staggered_iterations_total": int(table.column("staggered_iterations").sum())}
-    if case["heterogeneity.fields"]:
-        summary["heterogeneity"] = {
-            "fields": case["heterogeneity.fields"],
-            "weibull_shape": case["heterogeneity.weibull_shape"],
-            "index": heterogeneity.weibull_index(case["heterogeneity.weibull_shape"]),
-            "seed": case["heterogeneity.seed"],
-            "correlation_length_m": case["heterogeneity.correlation_length"]}
+    if isinstance(field.model.length_scale, fem.Function):  # ℓ per cell: its extremes
+        ell_field = field.model.length_scale
+        owned = ell_field.function_space.dofmap.index_map.size_local
+        local = ell_field.x.array[:owned]
+        comm = ell_field.function_space.mesh.comm
+        summary["length_scale_min_m"] = comm.allreduce(local.min(initial=np.inf), op=MPI.MIN)
+        summary["length_scale_max_m"] = comm.allreduce(local.max(initial=0.0), op=MPI.MAX)
+        summary["h_over_length_scale_max"] = h / summary["length_scale_min_m"]
     for side in config.SIDES:
         name = f"force_{side}"
         if name in [n for n, _ in table.columns]:
@@ -306,8 +335,42 @@ def _damage_summary(case, field, table) -> dict:
     return summary
 
 
+def _heterogeneity_summary(case, multipliers) -> dict:
+    """The Weibull law, and per field the statistics of the sampled multipliers."""
+    m = case["heterogeneity.weibull_shape"]
+    return {"fields": case["heterogeneity.fields"], "weibull_shape": m,
+            "index": heterogeneity.weibull_index(m), "seed": case["heterogeneity.seed"],
+            "correlation_length_m": case["heterogeneity.correlation_length"],
+            "statistics": {name: heterogeneity.field_statistics(
+                multipliers[name], m, case["heterogeneity.correlation_length"])
+                for name in case["heterogeneity.fields"]}}
+
+
+def _write_properties(case, field, multipliers, output) -> None:
+    """fields/properties.bp (DG0, written once at t = 0): each heterogeneous property in SI
+    units (young_modulus Pa, tensile_strength Pa, critical_energy_release_rate J/m²) and ℓ (m)
+    when it varies per cell."""
+    if output is None or not multipliers:
+        return
+    from dolfinx.io import VTXWriter
+
+    written = []
+    for name, multiplier in multipliers.items():
+        key, label, _ = PROPERTIES[name]
+        values = fem.Function(multiplier.function_space, name=label)
+        values.x.array[:] = case[key] * multiplier.x.array
+        written.append(values)
+    if field is not None and isinstance(field.model.length_scale, fem.Function):
+        written.append(field.model.length_scale)
+    comm = written[0].function_space.mesh.comm
+    with VTXWriter(comm, str(output.path("fields/properties.bp")), written,
+                   engine="BP4") as writer:
+        writer.write(0.0)
+
+
 def _first_step_diffusion_number(case, problem) -> float:
-    """c·Δt/h² of the first step, c = κ M K_v/(K_v + α² M) the consolidation coefficient."""
+    """c·Δt/h² of the first step, c = κ M K_v/(K_v + α² M) the consolidation coefficient
+    (with the nominal E when E is heterogeneous: the warning is about the typical cell)."""
     rock = problem.rock
     oedometric = rock.lame_lambda + 2 * rock.shear_modulus
     alpha, M = rock.biot_coefficient, rock.biot_modulus

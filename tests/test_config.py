@@ -587,6 +587,17 @@ def test_damage_cross_checks(patch, fragments):
         assert fragment in message
 
 
+def test_heterogeneous_young_modulus_needs_no_damage_but_no_benchmark():
+    # E acts on the Biot stiffness itself; G_c and T only through the damage field
+    case = from_dict(merged(MINIMAL, {"heterogeneity": {"fields": ["E"]}}))
+    assert case["heterogeneity.fields"] == ["E"] and case["damage.model"] == "none"
+    message = error_of(merged(MINIMAL, {"heterogeneity": {"fields": ["E", "T"]}}))
+    assert "heterogeneity.fields = ['E', 'T'] is not allowed with damage.model = 'none'" in message
+    message = error_of(merged(terzaghi_table(), {"heterogeneity": {"fields": ["E"]}}))
+    assert ("heterogeneity.fields = ['E'] is not allowed with case.benchmark = 'terzaghi'"
+            in message)
+
+
 def test_toughness_and_energy_release_rate_derive_each_other():
     from_gc = from_dict(merged(DAMAGED, {"rock": {"critical_energy_release_rate": 100.0}}))
     E, nu = from_gc["rock.young_modulus"], from_gc["rock.poisson_ratio"]

@@ -127,7 +127,7 @@ def heterogeneous_bar(comm):
 
 def test_heterogeneous_bar_reports_its_index_and_breaks():
     result = heterogeneous_bar(MPI.COMM_WORLD)
-    het = result.summary["damage"]["heterogeneity"]
+    het = result.summary["heterogeneity"]
     assert het["index"] == pytest.approx(0.2291, abs=1e-4)  # h(m = 5)
     assert result.summary["damage"]["damage_max"] > 0.99
 
