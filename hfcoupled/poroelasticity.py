@@ -494,12 +494,13 @@ class Poroelasticity:
         """
         owned = self._num_owned
         bcs = self._bcs(drained)
+        floor = self._residual_floor()
         iterations, solves, first, norm = 0, 0, None, 0.0
         for newton in range(1, self.newton_max_iterations + 2):
             self._assemble_jacobian(drained)
             norm = self._assemble_residual(bcs)
             first = norm if first is None else first
-            if newton > 1 and norm <= self.newton_rtol * first:
+            if newton > 1 and norm <= max(self.newton_rtol * first, floor):
                 return StepReport(iterations, solves, newton - 1)
             if newton > self.newton_max_iterations:
                 break
@@ -520,6 +521,27 @@ class Poroelasticity:
                 return StepReport(iterations, solves, newton)
         raise RuntimeError(f"Newton did not converge in {self.newton_max_iterations} "
                            f"iterations (residual {norm:.3e}, first {first:.3e})")
+
+    def _residual_floor(self) -> float:
+        """The residual norm below which Newton stops whatever its first residual: 1e-12 of
+        the nodal forces of the effective in-situ stress σ'_0 (0 without damage or σ'_0).
+
+        With heterogeneous E the in-situ strain ε_0/λ_E and the stiffness λ_E C cancel in
+        every cell only up to round-off, so a step without load starts from a residual of
+        ~1e-16 of those forces that no Newton iteration can reduce by newton_rtol.
+        """
+        if not hasattr(self, "_floor"):
+            self._floor = 0.0
+            r = self.rock
+            s0 = self.insitu_stress + r.biot_coefficient * self.initial_pore_pressure * np.eye(2)
+            if not self.linear and np.any(s0):
+                v, _ = ufl.TestFunctions(self.W)
+                forces = fem_petsc.assemble_vector(fem.form(
+                    ufl.inner(ufl.as_matrix(s0.tolist()), ufl.sym(ufl.grad(v))) * ufl.dx))
+                forces.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+                self._floor = 1e-12 * forces.norm()
+                forces.destroy()
+        return self._floor
 
     def _assemble_residual(self, bcs) -> float:
         """R(w) into ``_rhs`` (Dirichlet rows: w − g); returns its norm."""
