@@ -19,7 +19,7 @@ import time
 import _common as C
 
 BENCHMARKS = ["terzaghi_convergence", "terzaghi_time_order", "mandel_convergence",
-              "early_time_oscillation", "solver_performance"]
+              "early_time_oscillation", "heterogeneity_statistics", "solver_performance"]
 
 
 def main(argv=None) -> int:

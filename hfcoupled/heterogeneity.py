@@ -68,6 +68,10 @@ Correlated fields (``correlation_length = ℓ_c > 0``)
     for m = 2, ℓ_c = 0.05 m on a 1 m x 1 m square), against h(m)/sqrt(number of cells) for a
     cell-wise field.
 
+:func:`field_statistics` measures a sampled field against its law (index, Kolmogorov–Smirnov
+distance and p-value; for correlated fields with an effective sample size), identically on any
+number of ranks; runs report it per field in summary.json.
+
 Using the same seed for two properties gives them the same U in every cell (perfectly
 rank-correlated properties, e.g. weak cells both soft and brittle); use different seeds for
 independent properties.

@@ -11,7 +11,8 @@ Layout of NAME::
     case.toml            the resolved case (every key, defaults included)
     timeseries.csv       one row per time step; SI units in the header
     summary.json         final metrics, and errors against analytical solutions for benchmarks
-    fields/*.bp          VTX (ADIOS2) files for ParaView: u (P2), p_m (P1)
+    fields/*.bp          VTX (ADIOS2) files for ParaView: u (P2), p_m (P1), d (P1);
+                         properties.bp: heterogeneous properties and ℓ (DG0, t = 0)
     profiles/NAME.csv    line profiles: time,x,y,<fields>
     *.png                plots
 """
