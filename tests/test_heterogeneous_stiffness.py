@@ -219,3 +219,32 @@ def test_insitu_stress_with_heterogeneous_e_leaves_the_rock_at_rest():
     # it were released; round-off of the residual gives ~1e-16 of that
     assert largest < 1e-12 * 2e-3 * 0.2
     assert result.summary["damage"]["damage_max"] == 0.0
+
+
+def test_damaged_heterogeneous_e_bar_is_the_same_on_one_and_two_ranks():
+    """AT1 bar (0.2 m x 0.02 m, 500 cells) with heterogeneous E, pulled just past the
+    strength of uniform rock: damage starts (ℓ ∝ λ_E per cell keeps the strength T, but the
+    stress is not uniform) and the run is the same on 1 and 2 ranks."""
+    if COMM.size < 2:
+        pytest.skip("compares a parallel run with a serial one: run under mpiexec -n 2")
+    E, NU, T = 1.0e10, 0.2, 5.0e6
+    u_c = 0.2 * T * (1 - NU**2) / E  # m, end of the elastic stage of uniform rock
+    table = {"domain": {"width": 0.2, "height": 0.02, "mesh_size": 0.004, "structured": True},
+             "rock": {"young_modulus": E, "poisson_ratio": NU, "biot_coefficient": 0.0,
+                      "tensile_strength": T, "critical_energy_release_rate": 100.0},
+             "damage": {"model": "local"},
+             "heterogeneity": {"fields": ["E"], "weibull_shape": 5.0, "seed": SEED},
+             "time": {"end": 1.1 * u_c / 1e-4, "dt": 1.1 * u_c / 1e-4 / 5},
+             "boundary": {"left": {"mechanical": "roller"}, "bottom": {"mechanical": "roller"},
+                          "right": {"mechanical": "displacement", "displacement_rate": 1e-4}}}
+    runs = [hfcoupled.run(config.from_dict(table), quiet=True, comm=comm)
+            for comm in (COMM, MPI.COMM_SELF)]
+    damage = [r.timeseries.column("damage_max") for r in runs]
+    forces = [r.timeseries.column("force_right") for r in runs]
+    assert damage[1][-1] > 0.01  # the check covers a damaged state
+    # both partitions iterate the same way up to round-off; should they stop the staggered
+    # loop one iteration apart, d differs by at most its tolerance (damage.tolerance = 1e-4)
+    # and the force by less than 1e-6 of its peak (as in test_damage.py)
+    assert np.allclose(forces[0], forces[1], rtol=1e-6, atol=1e-6 * np.abs(forces[1]).max())
+    assert np.allclose(damage[0], damage[1], rtol=0, atol=1e-4)
+    assert runs[0].summary["heterogeneity"] == runs[1].summary["heterogeneity"]
