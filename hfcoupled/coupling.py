@@ -15,7 +15,8 @@ convergence test is unchanged, max |G(d) − d| < tolerance, so the accelerated 
 iterations stop at the same kind of point. Safeguard: when an accelerated iterate does not
 reduce the residual below the best so far, the history is dropped and the next iteration is a
 plain one (the projection onto the bounds can otherwise stall the mixing, e.g. while a crack
-runs).
+runs); after :data:`RESTARTS` such restarts the step goes on with plain iterations, which
+converge, if slowly.
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ from mpi4py import MPI
 
 from .damage import DamageField
 from .poroelasticity import Poroelasticity, StepReport
+
+
+RESTARTS = 3
 
 
 class CrackGrowthExceeded(RuntimeError):
@@ -58,6 +62,8 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
             return report
         if anderson is not None:
             anderson.update(previous, field.d.x.array, change)
+            if anderson.restarts > RESTARTS:
+                anderson = None
         _add(report, problem.resolve())
         if stop_crack_length > 0 or max_growth > 0:
             length = field.crack_length()
@@ -87,6 +93,7 @@ class _Anderson:
         self.values: list[np.ndarray] = []     # G(d_k)
         self.residuals: list[np.ndarray] = []  # G(d_k) − d_k
         self.best = np.inf
+        self.restarts = 0
 
     def update(self, iterate: np.ndarray, value: np.ndarray, change: float) -> None:
         """``iterate`` d_k went in, ``value`` G(d_k) came out, ``change`` = max |G(d_k) − d_k|;
@@ -95,6 +102,7 @@ class _Anderson:
             self.values.clear()
             self.residuals.clear()
             self.best = np.inf
+            self.restarts += 1
             return
         self.best = change
         self.values.append(value.copy())

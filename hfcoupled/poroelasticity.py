@@ -584,17 +584,22 @@ class Poroelasticity:
 
     def _line_search(self, bcs, norm: float, halvings: int = 8) -> None:
         """w ← w − λ δ with λ halved until ‖R‖ decreases (the split's kinks can make full
-        Newton steps cycle); the last λ is taken if none decreases it."""
+        Newton steps cycle); if none decreases it, the λ with the smallest ‖R‖ is taken (the
+        last, tiny λ would stall Newton)."""
         owned = self._num_owned
         start = self.state.x.array[:owned].copy()
         step = self._solution.array_r[:owned].copy()
-        lam = 1.0
+        lam, best = 1.0, (np.inf, 1.0)
         for _ in range(halvings):
             self.state.x.array[:owned] = start - lam * step
             self.state.x.scatter_forward()
-            if self._assemble_residual(bcs) < (1 - 1e-4 * lam) * norm:
+            residual = self._assemble_residual(bcs)
+            if residual < (1 - 1e-4 * lam) * norm:
                 return
+            best = min(best, (residual, lam))
             lam /= 2
+        self.state.x.array[:owned] = start - best[1] * step
+        self.state.x.scatter_forward()
 
     def _plate_correction(self, drained: bool) -> int:
         owned = self._num_owned
