@@ -4,9 +4,9 @@ Case: benchmarks/cases/centre_crack.toml, the quarter of a plate 20ℓ × 24ℓ 
 2a = 8ℓ (a/b = 0.4), ℓ = 10 mm, AT1, pulled at its ends under displacement control (60 steps
 of 1 µm, about 2.7% of the local peak's displacement). The stress at the crack tip is far from
 uniform, so the average of ψ⁺ matters there. Runs: the local model and the nonlocal one for
-each kernel (constant, conical, cubic) × δ/ℓ = 0.5, 1, 2, on two structured meshes, h/ℓ = 1/2
-and 1/3 (h = ℓ/4 with δ = 2ℓ would need ~14 million kernel weights per run, see
-hfcoupled/nonlocal_damage.py).
+each kernel (constant, conical, cubic) × δ/ℓ = 0.5, 1, 2 on a structured mesh of h/ℓ = 1/2,
+and each kernel with δ = ℓ on one of h/ℓ = 1/3 (the convergence under refinement; h = ℓ/4 with
+δ = 2ℓ would need ~14 million kernel weights per run, see hfcoupled/nonlocal_damage.py).
 
 References:
 
@@ -96,8 +96,10 @@ def digest(out: dict, g: dict, h_over_ell: float, kernel, horizon) -> dict:
 
 def compute(jobs: int) -> dict:
     g = geometry()
+    # every kernel × δ on the coarser mesh; on the finer one δ = ℓ only (cost: see docstring)
     plan = [(h, None, None) for h in MESHES] + [
-        (h, k, d) for h in MESHES for k in KERNELS for d in HORIZONS]
+        (h, k, d) for h in MESHES for k in KERNELS for d in HORIZONS
+        if h == MESHES[0] or d == 1.0]
     outs = C.run_specs([spec(h, k, d, g["ell"]) for h, k, d in plan], jobs=jobs, label=NAME)
     runs = [digest(out, g, *p) for out, p in zip(outs, plan)]
     local = {r["h_over_ell"]: r for r in runs if r["kernel"] is None}
