@@ -19,7 +19,7 @@ import time
 import _common as C
 
 BENCHMARKS = ["terzaghi_convergence", "terzaghi_time_order", "mandel_convergence",
-              "early_time_oscillation", "damage_bar", "nonlocal_kernels",
+              "early_time_oscillation", "damage_bar", "griffith", "nonlocal_kernels",
               "heterogeneity_statistics", "solver_performance"]
 
 
