@@ -185,9 +185,10 @@ def _conclusion(res) -> str:
         f"{', '.join(f'{r['crack_x']:.4f}' for r in lu)} m against {s['notch']['start'][0]:g} m, "
         f"to the resolution of the sampling line). The plain error is "
         f"{pct(lu[-1]['final']['error_griffith'], 1)} on the finest mesh; driving it below "
-        f"1 % needs h ≲ ℓ/38 by the same estimate (3h/(8ℓ) < 0.01). Issue #3 asks for h/ℓ = 1/8 "
-        f"too: on that mesh the (u, p_m) Newton stagnates in the step that breaks the bar (see "
-        f"the docstring of `benchmarks/damage_bar.py`), so it is not in this table yet.\n")
+        f"1 % needs h ≲ ℓ/38 by the same estimate (3h/(8ℓ) < 0.01)."
+        + (" Issue #3 asks for h/ℓ = 1/8 too: it is not in this table (see the docstring of "
+           "`benchmarks/damage_bar.py`)." if min(r["h_over_l"] for r in lu) > 0.125 + 1e-9
+           else "") + "\n")
     return text
 
 
