@@ -95,16 +95,32 @@ def validation_section(res) -> str:
     tension = sorted([r for r in res["runs"] if r["loading"] == "tension"
                       and r["h_over_ell"] == 0.5 and r.get("propagated") is True],
                      key=lambda r: r["a_over_ell"])
+    finest = [r for r in _finest(res) if r.get("propagated") is True]
+    text = []
     if len(tension) >= 2:
-        out.append(
-            "**Reading.** The phase-field onset converges to Griffith's load as ℓ/a → 0: at "
-            "h/ℓ = 1/2 the error is " + ", ".join(
-                f"{pct(r['error'], 1)} at a/ℓ = {r['a_over_ell']:g}" for r in tension)
-            + ". At finite ℓ the band's damage reaches 2ℓ beyond the drawn tips and softens "
-            "the rock there, so the crack behaves as a longer one and runs earlier; under "
-            "crack pressure the smeared pressure work −p∫u·∇d dx measures less opening than "
-            "the sharp crack has (u varies across the band), which pushes the onset up, so "
-            "the two loadings bracket Griffith's load from the two sides at coarse ℓ/a and "
-            "meet it as ℓ/a shrinks. The effective-G_c correction accounts for the mesh: at "
-            "the finest a/ℓ the three h/ℓ give the same onset within the errors above.\n")
+        text.append(
+            "**Reading.** Under remote tension the onset error against σ_c shrinks as ℓ/a does: "
+            + ", ".join(f"{pct(r['error'], 1)} at a/ℓ = {r['a_over_ell']:g}" for r in tension)
+            + " (h/ℓ = 1/2), about in proportion to ℓ/a. The onset is early because the band's "
+            "damage reaches 2ℓ beyond the drawn tips and softens the rock there: the crack acts "
+            "as a longer one; with σ ∝ a^(−1/2) these errors correspond to a + "
+            + ", ".join(f"{((1 + r['error']) ** -2 - 1) * r['a_over_ell']:.1f}ℓ" for r in tension)
+            + " respectively.")
+    by_h = sorted([r for r in finest if r["loading"] == "tension"], key=lambda r: -r["h_over_ell"])
+    if len(by_h) >= 2:
+        text.append(
+            "At a/ℓ = " + f"{by_h[0]['a_over_ell']:g}" + " the effective-G_c correction removes "
+            "the mesh dependence: against the plain σ₀ the errors are "
+            + ", ".join(f"{pct(r['error_plain'], 1)} (h/ℓ = {_frac(r['h_over_ell'])})" for r in by_h)
+            + ", against σ_c(G_c,eff) " + ", ".join(pct(r["error"], 1) for r in by_h) + ".")
+    pressure = [r for r in finest if r["loading"] == "pressure"]
+    if pressure:
+        text.append(
+            "Under crack pressure the onset is closer to σ_c ("
+            + ", ".join(f"{pct(r['error'], 1)} at h/ℓ = {_frac(r['h_over_ell'])}" for r in pressure)
+            + "): the smeared pressure work −p∫u·∇d dx measures less opening than the sharp "
+            "crack has (u varies across the band), which delays the onset and partly offsets "
+            "the longer effective crack.")
+    if text:
+        out.append(" ".join(text) + "\n")
     return "\n".join(out)
