@@ -2,7 +2,7 @@
 
 The coarse version of benchmarks/griffith.py: a/ℓ = 5, h/ℓ = 1/2 (12k dofs). At this ℓ/a the
 phase-field onset lies below Griffith's σ_c = sqrt(E' G_c,eff/(π a))/F — the benchmark
-measures −15.3 % under remote tension (−8.7 % at a/ℓ = 10, −5 % at a/ℓ = 20: the band's
+measures −15.5 % under remote tension (−8.7 % at a/ℓ = 10, −5.2 % at a/ℓ = 20: the band’s
 damage reaches 2ℓ beyond the drawn tips, so the crack acts as one about 2ℓ longer) and −7 %
 under crack pressure at a/ℓ = 5 — so the issue's 5 % is checked there, at resolution; here the
 onset must lie within 20 % below σ_c, which a wrong load, pressure work or toughness would
