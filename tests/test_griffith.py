@@ -32,7 +32,7 @@ def griffith(loading):
                                     "width": 2 * ELL}]},
         "rock": {"young_modulus": 1e10, "poisson_ratio": 0.2, "biot_coefficient": 0.0,
                  "critical_energy_release_rate": 100.0, "tensile_strength": 5e6},
-        "damage": {"model": "local", "length_scale": ELL,
+        "damage": {"model": "local", "length_scale": ELL, "acceleration_depth": 3,
                    "initial_cracks": [{"start": [0.5 - A, 0.5], "end": [0.5 + A, 0.5]}],
                    "max_crack_growth": A / 4,
                    "stop_crack_length": 2 * A + math.pi * ELL / 2 + A},
