@@ -530,6 +530,16 @@ def _strength_length_scale(c: "Case") -> float:
         c["rock.poisson_ratio"], c["rock.tensile_strength"])
 
 
+def _point_error(where: str, point, width: float, height: float) -> str:
+    """The message for a point that is not [x, y] (m) inside the domain, else ''."""
+    if (isinstance(point, list) and len(point) == 2 and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in point)
+            and 0 <= point[0] <= width and 0 <= point[1] <= height):
+        return ""
+    return (f"{where} = {point!r} m is not allowed: must be [x, y] inside [0, {width!r}] x "
+            f"[0, {height!r}]")
+
+
 def _check_cracks(cracks: list, width: float, height: float) -> list[str]:
     errors = []
     for i, crack in enumerate(cracks):
@@ -538,13 +548,8 @@ def _check_cracks(cracks: list, width: float, height: float) -> list[str]:
             errors.append(f"{where} = {crack!r} is not allowed: must be a table "
                           "{start = [x, y], end = [x, y]}")
             continue
-        for end in ("start", "end"):
-            point = crack[end]
-            if not (isinstance(point, list) and len(point) == 2 and all(
-                    isinstance(x, (int, float)) and not isinstance(x, bool) for x in point)
-                    and 0 <= point[0] <= width and 0 <= point[1] <= height):
-                errors.append(f"{where}.{end} = {point!r} m is not allowed: must be [x, y] "
-                              f"inside [0, {width!r}] x [0, {height!r}]")
+        errors += [e for end in ("start", "end")
+                   if (e := _point_error(f"{where}.{end}", crack[end], width, height))]
         if crack["start"] == crack["end"]:
             errors.append(f"{where}: start and end are the same point {crack['start']!r}")
     return errors
@@ -562,13 +567,8 @@ def _check_refinements(c: "Case") -> list[str]:
             errors.append(f"{where} = {band!r} is not allowed: must be a table "
                           "{start = [x, y], end = [x, y], mesh_size, width}")
             continue
-        for end in ("start", "end"):
-            point = band[end]
-            if not (isinstance(point, list) and len(point) == 2 and all(
-                    isinstance(x, (int, float)) and not isinstance(x, bool) for x in point)
-                    and 0 <= point[0] <= width and 0 <= point[1] <= height):
-                errors.append(f"{where}.{end} = {point!r} m is not allowed: must be [x, y] "
-                              f"inside [0, {width!r}] x [0, {height!r}]")
+        errors += [e for end in ("start", "end")
+                   if (e := _point_error(f"{where}.{end}", band[end], width, height))]
         size = band["mesh_size"]
         if (isinstance(size, bool) or not isinstance(size, (int, float))
                 or not 0 < size <= c["domain.mesh_size"]):
