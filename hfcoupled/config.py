@@ -248,6 +248,12 @@ def _keys() -> list[Key]:
           "the opening it gives). Default: insitu.pore_pressure. A crack held closed has no "
           "fluid to conduct: give a pressure that opens it (below its breakdown).",
           _nonnegative, derived=lambda c: c["insitu.pore_pressure"]),
+        K("fracture.pressure_stabilization", float, 1.0, "-", ">= 0",
+          "β of the fracture-pressure stabilisation ∫ β h² ℓ/E' ∂(p_f − p_f^n) ∂q ds "
+          "(hfcoupled/lubrication.py): it damps the vertex-to-vertex pressure modes that a "
+          "damage band about 4ℓ wide cannot open, leaves the fluid mass unchanged and changes "
+          "the crack's compliance by (β/4)(h/ℓ)²(kℓ)³ at wavenumber k. 0: none.",
+          _nonnegative),
         K("fracture.ridge_threshold", float, 0.8, "-", "0 < value < 1",
           "d_c: the lubrication mesh runs along mesh edges whose vertices have d >= d_c.",
           lambda v: 0 < v < 1),
@@ -310,6 +316,10 @@ def _keys() -> list[Key]:
           "Relative residual tolerance of the iterative linear solver.", lambda v: 0 < v < 1),
         K("solver.max_iterations", int, 500, "-", ">= 1",
           "Iteration limit of the iterative linear solver.", lambda v: v >= 1),
+        K("solver.newton_max_iterations", int, 50, "-", ">= 1",
+          "Most Newton iterations of a (u, p_m[, p_f]) solve; more is a failed step (cut "
+          "back). A cored crack band under pressure can take some 30 at its first load "
+          "(its split switches as the band opens).", lambda v: v >= 1),
         # --- output
         K("output.times", list, [], "s", "array of times in (0, time.end]",
           "Times the stepper lands on exactly; fields and profiles are written there.",

@@ -179,7 +179,8 @@ class HydraulicFracture(Poroelasticity):
     def __init__(self, domain, rock, sides, *, fluid: Fluid, leakoff: Leakoff,
                  wells: list[Well], min_aperture: float, ridge_threshold: float,
                  reach: float, tip_radius: float, initial_fracture_pressure: float = 0.0,
-                 fixed_pressure: bool = False, seeds=(), options_prefix: str = "biot_",
+                 pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),
+                 options_prefix: str = "biot_",
                  **kwargs):
         super().__init__(domain, rock, sides, options_prefix=options_prefix, **kwargs)
         shares = fem.functionspace(domain.mesh, ("Lagrange", 1))
@@ -190,6 +191,7 @@ class HydraulicFracture(Poroelasticity):
         self.reach, self.tip_radius = reach, tip_radius
         self.initial_fracture_pressure = initial_fracture_pressure  # Pa, absolute
         self.fixed_pressure = fixed_pressure
+        self.pressure_stabilization = pressure_stabilization  # β ℓ/E' (m/Pa), lubrication.py
         # Γ_h is grown from the wells and from these points (m), e.g. the initial cracks'
         # midpoints, so that cracks without a well are part of it too
         self.seeds = [tuple(map(float, x)) for x in seeds]
@@ -220,12 +222,15 @@ class HydraulicFracture(Poroelasticity):
         if missing:
             raise RuntimeError(f"wells at {missing} are not on the fracture (no damaged ridge "
                                f"within {self.tip_radius:g} m)")
-        flow = ReynoldsFlow(gamma, self.fluid, self.leakoff, self.min_aperture)
+        flow = ReynoldsFlow(gamma, self.fluid, self.leakoff, self.min_aperture,
+                            self.pressure_stabilization)
         old_gamma, old_flow = self.gamma, self.flow
         self.gamma, self.flow = gamma, flow
         self._build_operators()
         if old_flow is not None:
             flow.pressure.x.array[:] = gamma.transfer(old_gamma, old_flow.pressure.x.array)
+            flow.previous_pressure.x.array[:] = gamma.transfer(
+                old_gamma, old_flow.previous_pressure.x.array)
             arrival = gamma.transfer(old_gamma, old_flow.arrival)
             new = ~np.isin(gamma.parent_ids, old_gamma.parent_ids)
             arrival[new] = self.time
@@ -246,6 +251,7 @@ class HydraulicFracture(Poroelasticity):
         else:
             flow.arrival[:] = self.time
             flow.pressure.x.array[:] = self.initial_fracture_pressure - self.initial_pore_pressure
+            flow.previous_pressure.x.array[:] = flow.pressure.x.array
         self._create_snes()
         return True
 
@@ -376,13 +382,13 @@ class HydraulicFracture(Poroelasticity):
 
     def _assemble_monolithic(self, out=None) -> PETSc.Mat:
         G, dt = self.pressure_scale, self._dt
-        T, Tw = self.flow.jacobians()
+        T, Tw = self.flow.jacobians(dt)
         Tw.diagonalScale(None, self._inverse_lumped)
         flow_on_u = Tw.matMult(self._opening)
         lower = self._opening.copy()
         lower.axpy(dt, flow_on_u, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
         lower.scale(-G)
-        T.scale(-G * G * dt)
+        T.scale(-G * G)
         nest = PETSc.Mat().createNest([[self._A, self._load], [lower, T]], comm=self.comm)
         out = nest.convert("aij", out=PETSc.Mat() if out is None else out)
         for m in (nest, T, Tw, flow_on_u, lower):
@@ -458,6 +464,7 @@ class HydraulicFracture(Poroelasticity):
             self.injected_volume += sum(w.injected(self._t_old, self.time) for w in self.wells)
             self.leaked_volume += fracture.global_sum(self.comm, self._leak())
         flow.previous_volume[: self.gamma.num_owned] = volume
+        flow.previous_pressure.x.array[:] = flow.pressure.x.array
         self.update_fracture()
 
     def _unpack_state(self):
@@ -467,16 +474,18 @@ class HydraulicFracture(Poroelasticity):
     def snapshot(self):
         flow = self.flow
         return (super().snapshot(), self.gamma, flow, flow.pressure.x.array.copy(),
-                flow.previous_volume.copy(), flow.arrival.copy(), self.rebuilds)
+                flow.previous_pressure.x.array.copy(), flow.previous_volume.copy(),
+                flow.arrival.copy(), self.rebuilds)
 
     def restore(self, snapshot) -> None:
-        base, gamma, flow, pressure, volume, arrival, self.rebuilds = snapshot
+        base, gamma, flow, pressure, previous, volume, arrival, self.rebuilds = snapshot
         super().restore(base)
         if gamma is not self.gamma:  # Γ_h was rebuilt within the failed step
             self.gamma, self.flow = gamma, flow
             self._build_operators()
             self._create_snes()
         flow.pressure.x.array[:] = pressure
+        flow.previous_pressure.x.array[:] = previous
         flow.previous_volume[:] = volume
         flow.arrival[:] = arrival
         self._update_face_pressure()

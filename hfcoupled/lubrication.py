@@ -23,6 +23,21 @@ leak_i the volume leaked in the step:
   sqrt(t_n − t_0)).
 (Coupled leak-off into the matrix, λ_L (p_f − p_m) as a line source of the Biot equation, is
 the design's default and is still to be built: issue #4.)
+Pressure stabilisation: the aperture of a vertex is read off the displacement across a damage
+band some 4ℓ wide, so pressure modes shorter than ℓ open the band almost not at all, and a volume
+constraint per vertex (the storage term when the flow is slow: a closed crack, a viscous fluid,
+the first steps at a well's point source) makes them blow up into a checkerboard (seen: ±4 MPa
+vertex to vertex after one step of a 0.1 Pa s fluid). As for the P1–P1 Biot equations (Aguilar,
+Gaspar, Lisbona & Rodrigo 2008, τ = h²/(4(λ + 2G))), the residual gets
+
+    + ∫_Γ τ ∂(p − p^n) ∂φ_i ds,   τ = β h_Γ² ℓ/E'  (m³/Pa),
+
+h_Γ the Γ_h edge length, ℓ/E' the band's compliance per unit pressure (m/Pa), β
+(``fracture.pressure_stabilization``) of order one. It sums to zero over the vertices (the
+fluid mass is unchanged, the balance stays exact) and it vanishes with the step's pressure
+change; a pressure mode of wavenumber k sees it as a compliance τk² next to the crack's own
+4/(E'k), i.e. a relative (β/4)(h/ℓ)²(kℓ)³: 0.2 % at the wavelength 20ℓ for β = 1, h = ℓ/2,
+but 15 times the crack's compliance at the grid scale k = π/h.
 Tips: zero flux (natural). A minimum aperture w_0 > 0 replaces w by w_0 + max(w, 0) in k so that
 the equation stays non-degenerate where the crack is closed; storage uses w itself, so the fluid
 volume is the band's opening volume and the balance is exact.
@@ -84,12 +99,14 @@ class ReynoldsFlow:
     """
 
     def __init__(self, gamma: LubricationMesh, fluid: Fluid, leakoff: Leakoff,
-                 min_aperture: float):
+                 min_aperture: float, stabilization: float = 0.0):
+        """``stabilization``: β ℓ/E' (m/Pa) of the pressure stabilisation (0: none)."""
         self.gamma, self.fluid, self.leakoff = gamma, fluid, leakoff
         self.min_aperture = min_aperture
         space = gamma.space
         self.pressure = fem.Function(space, name="fracture_pressure_excess")
         self.aperture = fem.Function(space, name="aperture")
+        self.previous_pressure = fem.Function(space, name="previous_pressure")  # p^n (Pa)
         self.previous_volume = np.zeros(len(self.pressure.x.array))  # V^n (m²), local
         self.arrival = np.zeros(len(self.pressure.x.array))          # t_0 (s), local
         q = ufl.TestFunction(space)
@@ -98,8 +115,17 @@ class ReynoldsFlow:
             domain=gamma.mesh)
         self.flux = fem.form(flux)
         self.flux_pressure = fem.form(ufl.derivative(flux, self.pressure, trial))
+        self.stabilizing = self.stabilizing_pressure = None
+        if stabilization > 0:
+            tau = stabilization * ufl.CellDiameter(gamma.mesh)**2
+            stabilizing = tau * ufl.inner(ufl.grad(self.pressure - self.previous_pressure),
+                                          ufl.grad(q)) * ufl.dx(domain=gamma.mesh)
+            self.stabilizing = fem.form(stabilizing)
+            self.stabilizing_pressure = fem.form(ufl.derivative(stabilizing, self.pressure,
+                                                                trial))
         self.flux_aperture = fem.form(ufl.derivative(flux, self.aperture, trial))
         self._flux_vector = fem_petsc.create_vector(space)
+        self._stabilizing_vector = fem_petsc.create_vector(space)
         self.lumped = gamma.lumped_mass.array_r[: gamma.num_owned].copy()
 
     def mobility(self):
@@ -133,18 +159,31 @@ class ReynoldsFlow:
     def residual(self, dt: float, injected: np.ndarray, leak: np.ndarray) -> np.ndarray:
         """The step residual (m²) at the owned vertices; ``injected`` the injected volume per
         owned vertex over the step, ``leak`` the leaked volume."""
-        b = self._flux_vector
+        n = self.owned
+        out = self.volume() - self.previous_volume[:n] + leak - injected
+        out += dt * self._assembled(self._flux_vector, self.flux).array_r[:n]
+        if self.stabilizing is not None:
+            out += self._assembled(self._stabilizing_vector, self.stabilizing).array_r[:n]
+        return out
+
+    @staticmethod
+    def _assembled(b: PETSc.Vec, form) -> PETSc.Vec:
         with b.localForm() as local:
             local.set(0.0)
-        fem_petsc.assemble_vector(b, self.flux)
+        fem_petsc.assemble_vector(b, form)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        return (self.volume() - self.previous_volume[: self.owned] + dt * b.array_r[: self.owned]
-                + leak - injected)
+        return b
 
-    def jacobians(self) -> tuple[PETSc.Mat, PETSc.Mat]:
-        """(∂/∂p, ∂/∂w) of ∫ k ∂p ∂φ ds (m²/(Pa s) and 1/s·…): assembled matrices."""
+    def jacobians(self, dt: float) -> tuple[PETSc.Mat, PETSc.Mat]:
+        """(∂R/∂p in m²/Pa, ∂/∂w of ∫ k ∂p ∂φ ds in m/s) of the step residual: assembled."""
         T = fem_petsc.assemble_matrix(self.flux_pressure)
         T.assemble()
+        T.scale(dt)
+        if self.stabilizing_pressure is not None:
+            S = fem_petsc.assemble_matrix(self.stabilizing_pressure)
+            S.assemble()
+            T.axpy(1.0, S)  # same sparsity (P1 on Γ_h)
+            S.destroy()
         Tw = fem_petsc.assemble_matrix(self.flux_aperture)
         Tw.assemble()
         return T, Tw

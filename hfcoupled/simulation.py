@@ -140,6 +140,7 @@ def _build(case: config.Case, comm: MPI.Comm):
         initial_pore_pressure=case["insitu.pore_pressure"],
         scheme=case["time.scheme"], linear_solver=case["solver.linear"],
         rtol=case["solver.rtol"], max_iterations=case["solver.max_iterations"],
+        newton_max_iterations=case["solver.newton_max_iterations"],
         insitu_stress=insitu_stress(case), damage_model=model,
         damage=field.d if field else None, young_modulus_multiplier=multipliers.get("E"))
     if case["fracture.flow"] != "none":
@@ -150,6 +151,8 @@ def _build(case: config.Case, comm: MPI.Comm):
             ridge_threshold=case["fracture.ridge_threshold"], reach=case["fracture.reach"],
             tip_radius=2 * case["damage.length_scale"],
             initial_fracture_pressure=case["fracture.initial_pressure"],
+            pressure_stabilization=case["fracture.pressure_stabilization"]
+            * case["damage.length_scale"] * (1 - rock.poisson_ratio**2) / rock.young_modulus,
             fixed_pressure=case["fracture.flow"] == "pressure",
             seeds=[tuple((np.add(a, b) / 2).tolist()) for a, b in cracks], **common)
     else:

@@ -147,6 +147,7 @@ BAD_VALUES = [
     ({"boundary": {"top": {"pressure": -5.0}}}, ["boundary.top.pressure = -5.0 Pa", ">= 0"]),
     ({"solver": {"rtol": 1.0}}, ["solver.rtol = 1.0", "0 < value < 1"]),
     ({"solver": {"max_iterations": 0}}, ["solver.max_iterations = 0", ">= 1"]),
+    ({"solver": {"newton_max_iterations": 0}}, ["solver.newton_max_iterations = 0", ">= 1"]),
     ({"output": {"fields_every": -1}}, ["output.fields_every = -1", ">= 0"]),
     # wrong types
     ({"rock": {"young_modulus": "hard"}}, ["rock.young_modulus = 'hard'", "must be a number",
@@ -764,6 +765,8 @@ def test_a_hydraulic_case_is_valid_and_derives_its_defaults():
      ["fracture.flow = 'reynolds'", "must be one of none, pressure, lubrication"]),
     ({"fracture": {"ridge_threshold": 1.5}}, ["fracture.ridge_threshold = 1.5", "0 < value < 1"]),
     ({"fracture": {"min_aperture": 0.0}}, ["fracture.min_aperture = 0.0 m", "> 0"]),
+    ({"fracture": {"pressure_stabilization": -1.0}},
+     ["fracture.pressure_stabilization = -1.0", ">= 0"]),
     ({"fracture": {"flow": "pressure"}},
      ["wells is not allowed with fracture.flow = 'pressure'"]),
     ({"damage": {"crack_pressure": 1e6}},

@@ -157,3 +157,30 @@ def test_fracture_geometry_is_written_with_the_fields(shared_tmp_path):
     lengths = np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)
     assert lengths.sum() == pytest.approx(last["length"], rel=1e-12)
     assert last == {**result.fracture, "time_s": last["time_s"]}
+
+
+def test_viscous_injection_into_a_closed_crack_keeps_a_smooth_pressure():
+    """A 0.1 Pa s fluid injected into a crack opened only by 0.5 MPa: the flow is so slow that
+    each vertex's volume is all but fixed, and without the pressure stabilisation of
+    hfcoupled/lubrication.py the pressure became a vertex-to-vertex checkerboard (±1 MPa
+    after one step, measured by hand) and the Newton failed at the second step. With it,
+    every step converges in a few iterations (measured 4 after the first step's 12) and, away
+    from the well, no vertex's pressure departs from the mean of its neighbours' by more than
+    5 % of the pressure rise at the well (measured 1.2 %; the checkerboard was ~100 %)."""
+    table = plate(fluid__viscosity=0.1)
+    table["time"] = {"end": 4e-4, "dt": 1e-4, "scheme": "backward_euler"}
+    result = hfcoupled.run(config.from_dict(table), quiet=True)
+    ts = result.timeseries
+    assert ts.column("time")[-1] == pytest.approx(4e-4, rel=1e-12)
+    assert len(ts.column("time")) == 5                 # no cut-back
+    assert ts.column("newton_iterations")[1:].max() <= 10
+    assert np.abs(ts.column("mass_balance_error")).max() < 1e-10
+    state = result.fracture
+    x = np.array(state["vertices"])[:, 0] - 1.0
+    order = np.argsort(x)
+    x, p = x[order], np.array(state["fracture_pressure"])[order]
+    rise = p.max() - 0.5e6
+    assert rise > 0.1e6
+    second = np.abs(p[1:-1] - (p[:-2] + p[2:]) / 2)
+    away = np.abs(x[1:-1]) > 2.5 * H                   # beyond the well's neighbours
+    assert second[away].max() < 0.05 * rise
