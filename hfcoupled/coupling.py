@@ -185,7 +185,17 @@ class HydraulicFracture(Poroelasticity):
         super().__init__(domain, rock, sides, options_prefix=options_prefix, **kwargs)
         shares = fem.functionspace(domain.mesh, ("Lagrange", 1))
         self.face_pressure = fem.Function(shares, name="face_pressure")
+        # P (p_f − α p_0) ū_c: the pressure times the band's mean displacement (N/m), so
+        # that the damage's load, like the face load, is blind to rigid translations
+        self.face_pressure_moment = [fem.Function(shares, name=f"face_pressure_moment_{c}")
+                                     for c in range(2)]
         self.shares = shares
+        share = ufl.TestFunction(shares)
+        u = ufl.split(self.state)[0]
+        grad_d = ufl.grad(self.damage)
+        weight = ufl.sqrt(ufl.inner(grad_d, grad_d))
+        self._band_weight = fem.form(share * weight * ufl.dx)
+        self._band_moments = [fem.form(share * weight * u[c] * ufl.dx) for c in range(2)]
         self.fluid, self.leakoff, self.wells = fluid, leakoff, wells
         self.min_aperture, self.ridge_threshold = min_aperture, ridge_threshold
         self.reach, self.tip_radius = reach, tip_radius
@@ -260,9 +270,15 @@ class HydraulicFracture(Poroelasticity):
         return gamma.source_dofs[: len(self.wells)]
 
     def damage_load_energy(self):
-        """p_ext u·∇d (J/m³): the fluid pressure's push on the damage (module fracture)."""
+        """(p_ext u − P(p ū))·∇d (J/m³): the fluid pressure's push on the damage, the
+        d-derivative of the face load's work −Σ_i p_i L_i w_i with the band means ū_i held
+        (module fracture). With u alone a rigid translation U of the rock pushed the damage
+        by U·∇p_ext where p_ext drops to 0 at the edge of the reach (seen: damage cycling
+        between 0.03 and 0.08 there, 7 cm off a crack, at every staggered iteration)."""
         u, _ = ufl.split(self.state)
-        return self.face_pressure * ufl.inner(u, ufl.grad(self.damage))
+        grad_d = ufl.grad(self.damage)
+        moment = ufl.as_vector(self.face_pressure_moment)
+        return self.face_pressure * ufl.inner(u, grad_d) - ufl.inner(moment, grad_d)
 
     def _assemble_residual(self, bcs) -> float:
         """The Biot residual minus the face load (M_Γ A)ᵀ (p_f − α p_0) on free rows."""
@@ -304,9 +320,20 @@ class HydraulicFracture(Poroelasticity):
         shift = (1 - self.rock.biot_coefficient) * self.initial_pore_pressure
         values = flow.pressure.x.petsc_vec.copy()
         values.shift(shift)
-        self.gamma.extension(values, self.face_pressure.x.petsc_vec)
-        values.destroy()
+        gamma = self.gamma
+        gamma.extension(values, self.face_pressure.x.petsc_vec)
         self.face_pressure.x.scatter_forward()
+        weight = gamma.projected(self._band_weight)
+        for form, moment in zip(self._band_moments, self.face_pressure_moment):
+            mean = gamma.projected(form)  # m_i ū_i,c
+            a, m = mean.getArray(), weight.getArray(readonly=True)
+            a[:] = np.divide(a, m, out=np.zeros_like(a), where=m > 0) * values.getArray(
+                readonly=True)
+            gamma.extension(mean, moment.x.petsc_vec)
+            moment.x.scatter_forward()
+            mean.destroy()
+        weight.destroy()
+        values.destroy()
 
     # -------------------------------------------------------------- solving
     def _create_snes(self):

@@ -346,12 +346,7 @@ class LubricationMesh:
             return out
 
         def shared(form):
-            v = fem_petsc.assemble_vector(fem.form(form))
-            v.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-            out = P.createVecRight()
-            P.multTranspose(v, out)
-            v.destroy()
-            return out
+            return self.projected(fem.form(form))
 
         opening = projected(-z * ufl.inner(u, grad_d) * ufl.dx)
         mass = shared(z * weight * ufl.dx)
@@ -368,6 +363,16 @@ class LubricationMesh:
             slope.destroy()
         mass.destroy()
         return opening
+
+    def projected(self, form) -> PETSc.Vec:
+        """Pᵀ b (a Γ vector) of the bulk P1 vector b of ``form`` (a linear form on the
+        bulk P1 space of the attribution): b's entries gathered onto the Γ vertices."""
+        v = fem_petsc.assemble_vector(form)
+        v.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        out = self.attribution.createVecRight()
+        self.attribution.multTranspose(v, out)
+        v.destroy()
+        return out
 
     def extension(self, values: PETSc.Vec, out: PETSc.Vec) -> None:
         """p_ext = P p (bulk P1): the Γ values ``values`` carried across the band, for the
