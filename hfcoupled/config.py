@@ -31,7 +31,7 @@ DAMAGE_SPLITS = ("volumetric_deviatoric", "spectral")
 #: heterogeneous properties; the i-th of them is drawn with seed heterogeneity.seed + i
 HETEROGENEOUS_FIELDS = ("G_c", "T", "E")
 HYDRAULIC_CONDITIONS = ("no_flow", "drained")
-BENCHMARKS = ("none", "terzaghi", "mandel", "griffith")
+BENCHMARKS = ("none", "terzaghi", "mandel", "griffith", "kgd")
 FRACTURE_FLOWS = ("none", "pressure", "lubrication")
 RHEOLOGIES = ("newtonian", "power_law")
 LEAKOFF_MODELS = ("none", "carter")
@@ -766,6 +766,8 @@ def _benchmark_checks(c: Case) -> list[str]:
               if c[name] != value]
     if bench == "griffith":
         errors += _griffith_checks(c)
+    if bench == "kgd":
+        errors += _kgd_checks(c)
     if bench != "none":
         for name in ("insitu.s_hmax", "insitu.s_hmin"):
             if c[name] != c["insitu.s_hmin"]:
@@ -778,6 +780,22 @@ def _benchmark_checks(c: Case) -> list[str]:
                 errors.append(f"boundary.{side}.pressure = {c[f'boundary.{side}.pressure']!r} Pa "
                               f"is not allowed with case.benchmark = {bench!r}: must equal "
                               "insitu.pore_pressure")
+    return errors
+
+
+def _kgd_checks(c: Case) -> list[str]:
+    """One well at a constant rate on one initial crack, fluid flow in the fracture."""
+    errors = []
+    if c["fracture.flow"] != "lubrication":
+        errors.append(f"fracture.flow = {c['fracture.flow']!r} is not allowed with "
+                      "case.benchmark = 'kgd': the solution needs 'lubrication'")
+    wells = c["wells"]
+    if len(wells) != 1 or "rate" not in wells[0]:
+        errors.append(f"wells = {wells!r} is not allowed with case.benchmark = 'kgd': it "
+                      "needs exactly one well with a constant rate (no schedule)")
+    if len(c["damage.initial_cracks"]) != 1:
+        errors.append(f"damage.initial_cracks has {len(c['damage.initial_cracks'])} cracks: "
+                      "case.benchmark = 'kgd' needs exactly one, through the well")
     return errors
 
 

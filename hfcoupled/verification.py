@@ -403,4 +403,152 @@ def for_case(case: Case, problem, field=None) -> Verification:
         return TerzaghiVerification(case, problem)
     if kind == "mandel":
         return MandelVerification(case, problem)
+    if kind == "kgd":
+        return KGDVerification(case, problem)
     return Verification()
+
+
+class KGDVerification(Verification):
+    """A plane-strain (KGD) hydraulic fracture from one well at a constant rate, against the
+    self-similar solution of its regime (:mod:`hfcoupled.analytical`; Q0 the TOTAL rate):
+
+    - Newtonian fluid, no leak-off: K_m = K'/(E'³ μ' Q0)^{1/4}; K_m < 0.5: the M vertex
+      (l, w(0) within 5 %, p(0) within 10 %), else the toughness–viscosity solution (l within
+      5 %, w(0) within 10 %; for K_m >= 4, the K-vertex regime: l within 3 %, w(0) and p(0)
+      within 5 %) — the tolerances of issue #4;
+    - power-law fluid, no leak-off: the power-law M vertex (l within 5 %);
+    - Carter leak-off: the leak-off-dominated limit l = Q0 sqrt(t)/(2π C_L) (l within 5 %).
+
+    The run starts from an initial crack holding the fluid volume V_0 of its initial pressure;
+    the references are taken at the same fluid volume, t_eff = t + V_0/Q0 (they start from
+    nothing at t = 0), and the errors over the second half of the run, t >= time.end/2, when
+    the initial crack is forgotten. Measured: l, half the extent of the lubrication mesh along
+    the initial crack; w(0) and p(0) − σ_n, the aperture and the net pressure at the well.
+    """
+
+    name = "kgd"
+    columns = [("effective_time", "s"), ("half_length", "m"),
+               ("half_length_reference", "m"), ("inlet_opening_reference", "m"),
+               ("inlet_net_pressure_reference", "Pa")]
+
+    def __init__(self, case: Case, problem):
+        from .damage import plane_strain_modulus
+
+        self.case, self.problem = case, problem
+        well = case["wells"][0]
+        self.rate = float(well["rate"])
+        e_prime = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
+        toughness = analytical.scaled_toughness(case["rock.fracture_toughness"])
+        self.closure = case["insitu.s_hmin"]  # isotropic (config checks): σ_n on the crack
+        (x0, y0), (x1, y1) = (case["damage.initial_cracks"][0][k] for k in ("start", "end"))
+        self.direction = np.array([x1 - x0, y1 - y0]) / math.hypot(x1 - x0, y1 - y0)
+        self.well = np.array(well["position"], dtype=float)
+        self.km = None
+        if case["leakoff.model"] == "carter":
+            self.regime = "leak-off vertex"
+            self.solution = analytical.kgd_leakoff_vertex(
+                self.rate, case["leakoff.carter_coefficient"], e_prime,
+                scaled_toughness=toughness)
+            self.tolerances = {"half_length": 0.05}
+        elif case["fluid.rheology"] == "power_law":
+            n, k = case["fluid.power_law_index"], case["fluid.consistency"]
+            self.regime = f"power-law M vertex (n = {n:g})"
+            self.solution = analytical.kgd_power_law_viscosity_vertex(
+                e_prime, analytical.scaled_consistency(k, n), n, self.rate)
+            self.tolerances = {"half_length": 0.05}
+        else:
+            mu = analytical.scaled_viscosity(case["fluid.viscosity"])
+            self.km = analytical.kgd_dimensionless_toughness(e_prime, toughness, mu, self.rate)
+            if self.km < analytical.KGD_TRANSITION_MIN_KM:
+                self.regime = "M vertex"
+                self.solution = analytical.kgd_viscosity_vertex(e_prime, mu, self.rate)
+                self.tolerances = {"half_length": 0.05, "inlet_opening": 0.05,
+                                   "inlet_net_pressure": 0.10}
+            else:
+                self.solution = analytical.kgd_transition(e_prime, toughness, mu, self.rate)
+                if self.km >= 4:
+                    self.regime = "toughness-dominated (K_m >= 4)"
+                    self.tolerances = {"half_length": 0.03, "inlet_opening": 0.05,
+                                       "inlet_net_pressure": 0.05}
+                else:
+                    self.regime = "toughness-viscosity transition"
+                    self.tolerances = {"half_length": 0.05, "inlet_opening": 0.10}
+        self.history = []  # (t, t_eff, l, w(0), p(0) − σ_n)
+        self.profile = None
+
+    def half_length(self) -> float:
+        s = (np.asarray(self.problem.gamma.all_points) - self.well) @ self.direction
+        return float(s.max() - s.min()) / 2
+
+    def record(self, time, problem):
+        pressure, aperture = problem.well_values()[0]
+        effective = time + problem.initial_volume / self.rate
+        row = (time, effective, self.half_length(), aperture, pressure - self.closure)
+        self.history.append(row)
+        sol = self.solution
+        return {"effective_time": effective, "half_length": row[2],
+                "half_length_reference": sol.half_length(effective),
+                "inlet_opening_reference": sol.inlet_opening(effective),
+                "inlet_net_pressure_reference": sol.inlet_pressure(effective)}
+
+    def summary(self):
+        t, te, length, opening, pressure = np.array(self.history).T
+        late = (t >= 0.5 * t[-1]) & (t > 0)
+        sol = self.solution
+        measured = {"half_length": length, "inlet_opening": opening,
+                    "inlet_net_pressure": pressure}
+        reference = {"half_length": np.array([sol.half_length(x) for x in te]),
+                     "inlet_opening": np.array([sol.inlet_opening(x) for x in te]),
+                     "inlet_net_pressure": np.array([sol.inlet_pressure(x) for x in te])}
+        errors = {k: np.abs(measured[k][late] / reference[k][late] - 1) for k in measured}
+        checks = {f"{k}_max_relative_error": _check(errors[k].max(), tol)
+                  for k, tol in self.tolerances.items()}
+        points, aperture = self.problem.gamma.gathered(self.problem.flow.aperture.x.array)
+        s = (points - self.well) @ self.direction
+        self.profile = (s, aperture, te[-1])
+        out = {"benchmark": "kgd", "regime": self.regime, "solution": sol.regime,
+               "total_rate_m2_per_s": self.rate, "dimensionless_toughness_K_m": self.km,
+               "time_shift_s": float(te[0] - t[0]), "compared_from_s": float(t[late][0])
+               if late.any() else None,
+               "max_relative_errors": {k: float(v.max()) for k, v in errors.items()},
+               "final": {k: float(measured[k][-1]) for k in measured},
+               "final_reference": {k: float(reference[k][-1]) for k in reference},
+               "errors": checks, "passed": all(c["passed"] for c in checks.values())}
+        return out
+
+    def plot(self, output):
+        if self.problem.comm.rank != 0:
+            return
+        import matplotlib.pyplot as plt
+
+        t, te, length, opening, pressure = np.array(self.history).T
+        sol = self.solution
+        fine = np.geomspace(te[0], te[-1], 200)
+        fig, axes = plt.subplots(1, 4, figsize=(17, 4))
+        series = [("half-length l [m]", length, sol.half_length),
+                  ("inlet opening w(0) [mm]", opening * 1e3,
+                   lambda x: 1e3 * sol.inlet_opening(x)),
+                  ("inlet net pressure p(0) [MPa]", pressure / 1e6,
+                   lambda x: sol.inlet_pressure(x) / 1e6)]
+        for ax, (label, values, exact) in zip(axes, series):
+            ax.plot(te, values, "o", ms=3, label="hfcoupled")
+            ax.plot(fine, [exact(x) for x in fine], "-", label=sol.regime)
+            ax.axvline(te[0] + 0.5 * (t[-1] - t[0]), color="0.6", lw=0.8, ls=":")
+            if te[-1] > 3 * te[0]:
+                ax.set_xscale("log")
+            ax.set_xlabel("t + V0/Q0 [s]")
+            ax.set_ylabel(label)
+            ax.legend(fontsize=8)
+        s, w, t_end = self.profile
+        ax = axes[3]
+        order = np.argsort(s)
+        ax.plot(s[order], w[order] * 1e3, "o-", ms=2.5, label="hfcoupled, Γ_h")
+        x = np.linspace(-sol.half_length(t_end), sol.half_length(t_end), 301)
+        ax.plot(x, sol.opening(x, t_end) * 1e3, "-", label=sol.regime)
+        ax.set_xlabel("distance from the well [m]")
+        ax.set_ylabel("opening w [mm]")
+        ax.set_title(f"opening at t = {t[-1]:.3g} s")
+        ax.legend(fontsize=8)
+        fig.suptitle(f"KGD — {self.case['case.name']}: {self.regime}"
+                     + (f", K_m = {self.km:.3g}" if self.km is not None else ""))
+        output.save_figure(fig, "kgd.png")

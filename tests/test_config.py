@@ -783,3 +783,26 @@ def test_bad_fracture_input_is_named(patch, fragments):
 def test_wells_need_fracture_flow():
     message = error_of(merged(MINIMAL, {"wells": [{"position": [0.5, 0.5], "rate": 1.0}]}))
     assert "wells = " in message and "fracture.flow = 'none'" in message
+
+
+def test_a_kgd_case_is_valid():
+    assert from_dict(merged(HYDRAULIC, {"case": {"benchmark": "kgd"}}))["case.benchmark"] == "kgd"
+
+
+@pytest.mark.parametrize("patch, fragments", [
+    ({"fracture": {"flow": "pressure"}, "wells": []},
+     ["fracture.flow = 'pressure' is not allowed with case.benchmark = 'kgd'",
+      "needs 'lubrication'"]),
+    ({"wells": [{"position": [0.5, 0.5], "schedule": [[0.0, 1e-4], [1.0, 2e-4]]}]},
+     ["is not allowed with case.benchmark = 'kgd'", "exactly one well with a constant rate"]),
+    ({"wells": [{"position": [0.5, 0.5], "rate": 1e-4}, {"position": [0.45, 0.5],
+                                                         "rate": 1e-4}]},
+     ["exactly one well with a constant rate"]),
+    ({"damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.5]},
+                                    {"start": [0.4, 0.3], "end": [0.6, 0.3]}]}},
+     ["damage.initial_cracks has 2 cracks", "needs exactly one"]),
+])
+def test_kgd_benchmark_preconditions(patch, fragments):
+    message = error_of(merged(HYDRAULIC, {"case": {"benchmark": "kgd"}}, patch))
+    for fragment in fragments:
+        assert fragment in message
