@@ -210,6 +210,7 @@ class HydraulicFracture(Poroelasticity):
         self._dt, self._t_old = 0.0, 0.0
         self.injected_volume = self.leaked_volume = self.initial_volume = 0.0
         self.rebuilds = 0
+        self.line_search = LINE_SEARCHES[0]  # of the last (u, p_m, p_f) solve
         self._snes = self._load = self._X = self._F = self._J = None
 
     # ------------------------------------------------------------------ Γ_h
@@ -218,7 +219,8 @@ class HydraulicFracture(Poroelasticity):
         arrival times over) if its edges changed. Returns True if it was rebuilt."""
         sources = np.array([w.position for w in self.wells] + self.seeds).reshape(-1, 2)
         network = fracture.ridge_network(self.damage, sources, self.ridge_threshold,
-                                         self.tip_radius, self.tip_radius)
+                                         self.tip_radius, self.tip_radius,
+                                         self.gamma.network if self.gamma else None)
         if self.gamma is not None and network.same_edges(self.gamma.network):
             return False
         if len(network.edges) == 0:
@@ -459,6 +461,7 @@ class HydraulicFracture(Poroelasticity):
             reason = self._snes.getConvergedReason()
             its += self._snes.getIterationNumber()
             linear += self._snes.getLinearSolveIterations()
+            self.line_search = line_search  # the one that converged, or the last one tried
             if reason > 0:
                 break
         start.destroy()

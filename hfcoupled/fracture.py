@@ -67,6 +67,9 @@ from dolfinx.fem import petsc as fem_petsc
 #: ε in the edge weights (1 − d̄ + ε) × length: how much a shorter path is preferred over one
 #: through higher damage
 WEIGHT_FLOOR = 0.05
+#: factor on the weights of the edges already in Γ_h: the paths stay where they were when
+#: another one through the band is about as short
+PERSISTENCE = 0.5
 
 
 @dataclass
@@ -125,12 +128,18 @@ def _facet_dof_pairs(space: fem.FunctionSpace, owned_only: bool) -> np.ndarray:
 
 
 def ridge_network(damage: fem.Function, sources: np.ndarray, threshold: float,
-                  tip_radius: float, capture_radius: float) -> Network:
+                  tip_radius: float, capture_radius: float,
+                  previous: Network | None = None) -> Network:
     """The fracture graph of the damage field ``damage`` (P1) — see the module docstring.
 
     ``sources`` (k, 2) the wells' and other source points (m); ``threshold`` d_c;
     ``tip_radius`` r_tip (m); a source without a vertex of d ≥ d_c within ``capture_radius``
-    (m) has no fracture.
+    (m) has no fracture. With ``previous`` (the current Γ_h) the graph only grows: its
+    vertices and edges stay in it, its edges are preferred (:data:`PERSISTENCE`). Within a
+    time step the damage iterates may dip back below d_c where they crossed it, and a path
+    through a band two cells wide may flip between two about equally short ones; rebuilding
+    Γ_h back and forth then kept the staggered iterations from converging (seen in a
+    water-driven KGD trial: Γ_h length 0.2833 ↔ 0.2832 m, max |Δd| stuck at 0.13).
     """
     space = damage.function_space
     comm = space.mesh.comm
@@ -139,20 +148,24 @@ def ridge_network(damage: fem.Function, sources: np.ndarray, threshold: float,
     values = damage.x.array
     local_to_global = imap.local_to_global(np.arange(owned + imap.num_ghosts, dtype=np.int32))
     coordinates = space.tabulate_dof_coordinates()[:, :2]
-    damaged = np.flatnonzero(values[:owned] >= threshold)
+    member = values >= threshold
+    if previous is not None and len(previous.vertices):
+        member |= np.isin(local_to_global, previous.vertices)
+    damaged = np.flatnonzero(member[:owned])
     pairs = _facet_dof_pairs(space, owned_only=True)
-    keep = (values[pairs] >= threshold).all(axis=1)
+    keep = member[pairs].all(axis=1)
     local = (local_to_global[damaged], coordinates[damaged], values[damaged],
              local_to_global[pairs[keep]])
     gathered = comm.gather(local, root=0)
     network = None
     if comm.rank == 0:
         network = _shortest_path_tree(gathered, np.asarray(sources, float).reshape(-1, 2),
-                                      tip_radius, capture_radius)
+                                      tip_radius, capture_radius, previous)
     return comm.bcast(network, root=0)
 
 
-def _shortest_path_tree(gathered, sources, tip_radius, capture_radius) -> Network:
+def _shortest_path_tree(gathered, sources, tip_radius, capture_radius,
+                        previous: Network | None = None) -> Network:
     ids = np.concatenate([g[0] for g in gathered])
     points = np.concatenate([g[1] for g in gathered]).reshape(-1, 2)
     d = np.concatenate([g[2] for g in gathered])
@@ -167,6 +180,11 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius) -> Networ
     n = len(ids)
     lengths = np.linalg.norm(points[edges[:, 1]] - points[edges[:, 0]], axis=1)
     weights = (1 - d[edges].mean(axis=1) + WEIGHT_FLOOR) * lengths
+    kept = np.zeros(len(edges), dtype=bool)
+    if previous is not None and len(previous.edges):
+        old = np.sort(np.searchsorted(ids, previous.vertices[previous.edges]), axis=1)
+        kept = np.isin(edges[:, 0] * n + edges[:, 1], old[:, 0] * n + old[:, 1])
+        weights[kept] *= PERSISTENCE
 
     def graph(w):
         m = coo_matrix((w, (edges[:, 0], edges[:, 1])), shape=(n, n)).tocsr()
@@ -188,7 +206,7 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius) -> Networ
         best = near[np.lexsort((near, -along[near]))[0]]  # largest distance, then lowest id
         if best == i and along[i] > 0:
             tips.append(i)
-    chosen = set()
+    chosen = {tuple(e) for e in edges[kept].tolist()}
     for tip in tips:
         i = tip
         while predecessors[i] >= 0:

@@ -120,3 +120,29 @@ def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
         if translation == (0.0, 0.0):
             untranslated = w
     assert np.allclose(w, untranslated, rtol=1e-9, atol=0)
+
+
+def test_the_network_only_grows_from_a_previous_one(comm):
+    """Γ_h keeps its vertices and edges when the damage at them dips below d_c (a staggered
+    iterate) and grows when the band grows: rebuilding it back and forth stalled the staggered
+    iterations of a KGD run (hfcoupled/fracture.py, ridge_network)."""
+    segment = ((0.4, 0.5), (0.6, 0.5))
+    field, first = extract(comm, [segment], [(0.5, 0.5)])
+    d = field.d.x.array
+    x = field.d.function_space.tabulate_dof_coordinates()
+    dipped = (x[:, 0] > 0.55) & (np.abs(x[:, 1] - 0.5) < 1e-9)
+    d[dipped] = 0.5                       # the right part of the crack line below d_c
+    field.d.x.scatter_forward()
+    fresh = fracture.ridge_network(field.d, np.array([(0.5, 0.5)]), THRESHOLD, 2 * ELL, 2 * ELL)
+    assert fresh.length < first.length - 0.04          # without the previous: it shrinks
+    kept = fracture.ridge_network(field.d, np.array([(0.5, 0.5)]), THRESHOLD, 2 * ELL, 2 * ELL,
+                                  previous=first)
+    assert kept.same_edges(first)
+    ahead = (x[:, 0] > 0.6) & (x[:, 0] < 0.68) & (np.abs(x[:, 1] - 0.5) < 1.5 * H)
+    d[ahead] = 1.0                        # the band grown ahead of the right tip
+    field.d.x.scatter_forward()
+    grown = fracture.ridge_network(field.d, np.array([(0.5, 0.5)]), THRESHOLD, 2 * ELL,
+                                   2 * ELL, previous=first)
+    keys = fracture._edge_keys
+    assert keys(first) <= keys(grown)
+    assert grown.length > first.length + 0.04
