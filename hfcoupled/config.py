@@ -198,12 +198,17 @@ def _keys() -> list[Key]:
         K("damage.max_iterations", int, 200, "-", ">= 1",
           "Most staggered (u, p_m) ↔ d iterations per step; more is a failed step "
           "(cut back).", lambda v: v >= 1),
-        K("damage.acceleration_depth", int, 0, "-", "0 <= value <= 10",
+        K("damage.acceleration_depth", int, _REQUIRED, "-", "0 <= value <= 10",
           "Anderson acceleration of the staggered iterations: the number of previous "
           "iterates combined (0: plain alternate minimisation). The convergence test "
           "(damage.tolerance) is the same either way. 3 halves the iterations of the Griffith "
           "and notched-bar demos, but can steer a breaking bar into a state its Newton "
-          "solve cannot leave, hence off by default.", lambda v: 0 <= v <= 10),
+          "solve cannot leave. Default: 0, or 2 with fracture.flow = 'lubrication': there the "
+          "fluid volume of the tip vertices is all but fixed within a step, more damage "
+          "opens them more and drops their pressure, and the plain iterations can cycle "
+          "with period 2 (seen in a KGD trial: d 0.23 ↔ 0.69 at the tip, without end).",
+          lambda v: 0 <= v <= 10,
+          derived=lambda c: 2 if c["fracture.flow"] == "lubrication" else 0),
         K("damage.linear_solver", str, "lu", "-", "lu | iterative",
           "Damage linear solves: MUMPS LU, or CG + GAMG for large meshes.",
           choices=("lu", "iterative")),

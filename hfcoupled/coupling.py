@@ -48,9 +48,11 @@ RESTARTS = 3
 FRACTURE_RTOL = 1e-6
 #: line searches of the (u, p_m, p_f) Newton, tried in turn from the step's start: full steps
 #: (fast, quadratic, but they can cycle where the cubic law or the split has a kink: seen with
-#: period 3 at a crack's breakdown), then backtracking (slow where the cubic law makes the
-#: first full step overshoot, but it decreases ‖R‖ every iteration)
-LINE_SEARCHES = ("basic", "bt")
+#: period 3 at a crack's breakdown), then the secant minimisation of ‖R‖² along the step (l2:
+#: it converged a water-driven KGD step in 30 iterations where full steps, backtracking and
+#: the critical-point search all stalled for 50), then backtracking (slow where the cubic law
+#: makes the first full step overshoot, but it decreases ‖R‖ every iteration)
+LINE_SEARCHES = ("basic", "l2", "bt")
 
 
 class CrackGrowthExceeded(RuntimeError):

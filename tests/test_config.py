@@ -739,6 +739,8 @@ def test_a_hydraulic_case_is_valid_and_derives_its_defaults():
     assert case["damage.initial_crack_core"] == pytest.approx(h)
     assert from_dict(MINIMAL)["damage.initial_crack_core"] == 0.0
     assert case["fluid.consistency"] == case["fluid.viscosity"]
+    assert case["damage.acceleration_depth"] == 2
+    assert from_dict(MINIMAL)["damage.acceleration_depth"] == 0
 
 
 @pytest.mark.parametrize("patch, fragments", [
