@@ -617,6 +617,17 @@ def _fracture_checks(case: "Case") -> list[str]:
     if not c["damage.initial_cracks"]:
         errors.append(f"fracture.flow = {flow!r} needs damage.initial_cracks: each well "
                       "must sit on an initial crack")
+    for name in ("insitu.s_hmax", "insitu.s_hmin"):
+        if c[name] != 0:
+            errors.append(f"{name} = {c[name]!r} Pa is not allowed with fracture.flow = "
+                          f"{flow!r} yet: must be 0. The face load p_f is spread over the "
+                          "damage band by ∇d while the in-situ stress the band releases is "
+                          "spread by its degradation; the mismatch puts the band's flanks in "
+                          "tension of order σ_0 and they break (a trial with 10 MPa in situ "
+                          "and 10.5 MPa in the crack widened its band from 0.38 to 0.60 m "
+                          "of crack length at the first load). Give net pressures instead "
+                          "(fracture.initial_pressure above σ_0 as p_f − σ_0); issue #4")
+            break
     if c["damage.crack_pressure"] != 0 or c["damage.crack_pressure_rate"] != 0:
         errors.append(f"damage.crack_pressure is not allowed with fracture.flow = {flow!r}: "
                       "the fluid in the fractures sets the pressure on their faces")

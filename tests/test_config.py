@@ -787,6 +787,12 @@ def test_wells_need_fracture_flow():
     assert "wells = " in message and "fracture.flow = 'none'" in message
 
 
+def test_in_situ_stress_with_fluid_in_the_fractures_is_refused_for_now():
+    message = error_of(merged(HYDRAULIC, {"insitu": {"s_hmax": 10e6, "s_hmin": 5e6}}))
+    assert "insitu.s_hmax = 10000000.0 Pa is not allowed with fracture.flow = 'lubrication'" \
+        in message and "must be 0" in message
+
+
 def test_a_kgd_case_is_valid():
     assert from_dict(merged(HYDRAULIC, {"case": {"benchmark": "kgd"}}))["case.benchmark"] == "kgd"
 
