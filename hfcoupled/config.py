@@ -209,6 +209,11 @@ def _keys() -> list[Key]:
           "with period 2 (seen in a KGD trial: d 0.23 ↔ 0.69 at the tip, without end).",
           lambda v: 0 <= v <= 10,
           derived=lambda c: 2 if c["fracture.flow"] == "lubrication" else 0),
+        K("damage.relaxation", float, 1.0, "-", "0 < value <= 1",
+          "ω of the plain staggered iterations (damage.acceleration_depth = 0): each damage "
+          "iterate moves ω of the way to the damage solve's result. 1: alternate "
+          "minimisation; below 1 a cycling iteration (period 2) can converge.",
+          lambda v: 0 < v <= 1),
         K("damage.linear_solver", str, "lu", "-", "lu | iterative",
           "Damage linear solves: MUMPS LU, or CG + GAMG for large meshes.",
           choices=("lu", "iterative")),

@@ -61,8 +61,13 @@ class CrackGrowthExceeded(RuntimeError):
 
 def staggered(problem: Poroelasticity, field: DamageField | None, solve, tolerance: float,
               max_iterations: int, stop_crack_length: float = 0.0,
-              max_growth: float = 0.0, acceleration_depth: int = 0) -> StepReport:
+              max_growth: float = 0.0, acceleration_depth: int = 0,
+              relaxation: float = 1.0) -> StepReport:
     """Run ``solve()`` (one of problem.apply_load / problem.step(dt)) and the damage loop.
+
+    With ``relaxation`` ω < 1 (and no acceleration) each damage iterate moves only ω of the
+    way to the damage solve's result, d ← d + ω (G(d) − d): a fixed-point map whose slope is
+    about −1 (cycling with period 2) or steeper then converges.
 
     With ``stop_crack_length`` > 0 the loop also ends, unconverged and with
     ``report.stopped`` set, as soon as the crack length exceeds it. With ``max_growth`` > 0
@@ -92,6 +97,8 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
             anderson.update(previous, field.d.x.array, change)
             if anderson.restarts > RESTARTS:
                 anderson = None
+        elif relaxation < 1.0:  # a convex combination of two admissible fields: admissible
+            field.d.x.array[:] = previous + relaxation * (field.d.x.array - previous)
         _add(report, problem.resolve())
         if stop_crack_length > 0 or max_growth > 0:
             length = field.crack_length()

@@ -307,7 +307,8 @@ def _time_loop(case, problem, field, multipliers, check, output, quiet, started)
     def solve(call, max_growth=0.0):
         return coupling.staggered(problem, field, call, case["damage.tolerance"],
                                   case["damage.max_iterations"], stop_length, max_growth,
-                                  case["damage.acceleration_depth"])
+                                  case["damage.acceleration_depth"],
+                                  case["damage.relaxation"])
 
     def reached_stop(report) -> bool:
         return report.stopped or (stop_length > 0 and table.column("crack_length")[-1]

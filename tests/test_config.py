@@ -148,6 +148,8 @@ BAD_VALUES = [
     ({"solver": {"rtol": 1.0}}, ["solver.rtol = 1.0", "0 < value < 1"]),
     ({"solver": {"max_iterations": 0}}, ["solver.max_iterations = 0", ">= 1"]),
     ({"solver": {"newton_max_iterations": 0}}, ["solver.newton_max_iterations = 0", ">= 1"]),
+    ({"damage": {"relaxation": 0.0}}, ["damage.relaxation = 0.0", "0 < value <= 1"]),
+    ({"damage": {"relaxation": 1.5}}, ["damage.relaxation = 1.5", "0 < value <= 1"]),
     ({"output": {"fields_every": -1}}, ["output.fields_every = -1", ">= 0"]),
     # wrong types
     ({"rock": {"young_modulus": "hard"}}, ["rock.young_modulus = 'hard'", "must be a number",
