@@ -172,9 +172,11 @@ def machine() -> dict:
                 break
     except OSError:
         pass
+    # the cores this process may run on, as `nproc` counts them without its environment:
+    # `nproc` itself answers OMP_NUM_THREADS (1 when the runs are kept single-threaded)
     try:
-        nproc = int(subprocess.run(["nproc"], capture_output=True, text=True).stdout.strip())
-    except (OSError, ValueError):
+        nproc = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
         nproc = os.cpu_count()
     try:
         load = [round(x, 2) for x in os.getloadavg()]
