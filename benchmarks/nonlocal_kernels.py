@@ -159,47 +159,47 @@ def compute(jobs: int) -> dict:
 
 def plot(res: dict) -> None:
     plt = C.pyplot()
-    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(13, 4.0))
+    setup = res["setup"]
     markers = {"constant": "s", "conical": "^", "cubic": "o"}
-    lefm = res["setup"]["lefm_peak_force_N_per_m"]
-    for h, style in zip(res["setup"]["meshes_h_over_ell"], ["--", "-"]):
+    colours = {"constant": "C0", "conical": "C1", "cubic": "C2"}
+    lefm = setup["lefm_peak_force_N_per_m"]
+    coarse = max(setup["meshes_h_over_ell"])
+    for h in setup["meshes_h_over_ell"]:
+        style = dict(ls="--" if h == coarse else "-", mfc="none" if h == coarse else None)
         runs = [r for r in res["runs"] if r["h_over_ell"] == h]
         local = next(r for r in runs if r["kernel"] is None)
-        for kernel in res["setup"]["kernels"]:
+        for kernel in setup["kernels"]:
             mine = sorted((r for r in runs if r["kernel"] == kernel),
                           key=lambda r: r["horizon_over_ell"])
-            left.plot([0] + [r["horizon_over_ell"] for r in mine],
-                      [local["peak_force_N_per_m"] / lefm]
-                      + [r["peak_force_N_per_m"] / lefm for r in mine], style,
-                      marker=markers[kernel], label=f"{kernel}, h = ℓ/{round(1 / h)}")
-            right.plot([0] + [r["horizon_over_ell"] for r in mine],
-                       [local["dissipated_energy_at_break_J_per_m"] / local[
-                           "dissipation_reference_J_per_m"]]
-                       + [r["dissipated_energy_at_break_J_per_m"]
-                          / r["dissipation_reference_J_per_m"] for r in mine], style,
-                       marker=markers[kernel])
-            middle.plot([r["horizon_over_ell"] * math.sqrt(
-                res["setup"]["mean_squared_radius_over_horizon_squared"][kernel])
-                         for r in mine], [r["peak_over_local"] for r in mine], "none",
-                        marker=markers[kernel], mfc="none" if h == max(
-                            res["setup"]["meshes_h_over_ell"]) else None,
-                        label=f"{kernel}, h = ℓ/{round(1 / h)}")
-    left.axhline(1.0, color="k", lw=0.8)
-    for h, style in zip(res["setup"]["meshes_h_over_ell"], ["--", "-"]):
-        left.axhline(math.sqrt(1 + 3 * h / 8), color="grey", lw=0.8, ls=style)
-    left.text(0.02, 1.0, "LEFM (nominal, and grey: G_c,eff per mesh)", fontsize=7,
-              va="bottom", transform=left.get_yaxis_transform())
+            look = dict(style, color=colours[kernel], marker=markers[kernel])
+            horizons = [0] + [r["horizon_over_ell"] for r in mine]
+            left.plot(horizons, [r["peak_force_N_per_m"] / lefm for r in [local] + mine],
+                      label=f"{kernel}, h = ℓ/{round(1 / h)}", **look)
+            right.plot(horizons, [r["dissipated_energy_at_break_J_per_m"]
+                                  / r["dissipation_reference_J_per_m"] for r in [local] + mine],
+                       **look)
+            reach = math.sqrt(setup["mean_squared_radius_over_horizon_squared"][kernel])
+            middle.plot([r["horizon_over_ell"] * reach for r in mine],
+                        [r["peak_over_local"] for r in mine],
+                        **dict(look, ls="none"), label=f"{kernel}, h = ℓ/{round(1 / h)}")
+    left.axhline(1.0, color="k", lw=0.8, label="LEFM, nominal G_c")
+    for h in setup["meshes_h_over_ell"]:
+        left.axhline(math.sqrt(1 + 3 * h / 8), color="grey", lw=0.8,
+                     ls="--" if h == coarse else "-",
+                     label=f"LEFM, G_c,eff of h = ℓ/{round(1 / h)}")
     left.set_xlabel("δ/ℓ (0: local)")
     left.set_ylabel("peak force / LEFM (nominal G_c)")
-    left.legend(ncol=2)
-    middle.axhline(1.0, color="k", lw=0.8)
+    left.set_ylim(top=1.45)  # room for the legend above the LEFM lines
+    left.legend(ncol=2, fontsize=6, loc="upper right")
     middle.set_xlabel("kernel's rms radius δ sqrt(⟨ρ²⟩) / ℓ")
     middle.set_ylabel("peak force / local peak (same mesh)")
-    middle.legend(ncol=1)
+    middle.legend(ncol=1, fontsize=7)
     right.axhline(1.0, color="k", lw=0.8)
     right.set_xlabel("δ/ℓ (0: local)")
-    right.set_ylabel("dissipated at the break / G_c,eff × new crack")
-    fig.suptitle("Centre-cracked plate (a/b = 0.4, a = 4ℓ), AT1: nonlocal kernels")
+    right.set_ylabel("dissipated at the break / (G_c,eff × new crack)")
+    fig.suptitle("Centre-cracked plate (a/b = 0.4, a = 4ℓ), AT1: nonlocal kernels; dashed, "
+                 "open: h = ℓ/2, solid, filled: h = ℓ/3")
     fig.tight_layout()
     C.save_figure(fig, f"{NAME}.png")
 
