@@ -272,6 +272,7 @@ class LubricationMesh:
                 self.parent_ids[: self.num_owned], self.points[: self.num_owned])
         everyone = self.comm.allgather(mine)
         self.all_dofs = np.concatenate([e[0] for e in everyone]).astype(np.int64)
+        self.all_dofs_sorted = np.sort(self.all_dofs)
         self.all_parent_ids = np.concatenate([e[1] for e in everyone]).astype(np.int64)
         self.all_points = np.concatenate([e[2] for e in everyone]).reshape(-1, 2)
 
@@ -318,14 +319,25 @@ class LubricationMesh:
             _, candidates = cKDTree((a + b) / 2).query(x, k=k)
             candidates = candidates.reshape(len(x), k)
             ab = b[candidates] - a[candidates]
-            theta = np.clip(np.einsum("nkj,nkj->nk", x[:, None, :] - a[candidates], ab)
-                            / np.einsum("nkj,nkj->nk", ab, ab), 0.0, 1.0)
+            along = (np.einsum("nkj,nkj->nk", x[:, None, :] - a[candidates], ab)
+                     / np.einsum("nkj,nkj->nk", ab, ab))
+            theta = np.clip(along, 0.0, 1.0)
             foot = a[candidates] + theta[..., None] * ab
             distance = np.linalg.norm(x[:, None, :] - foot, axis=2)
             best = np.argmin(distance, axis=1)
             rows = np.arange(len(x))
             edge, theta = candidates[rows, best], theta[rows, best]
-            near = distance[rows, best] <= reach
+            along = along[rows, best]
+            # Not beyond a tip (an end of Γ_h): the fluid presses on the faces, not on the
+            # rock ahead of them, and the band's cap there opens nothing (its ∇d runs along
+            # the crack: (u − ū)·∇d there is the stretch along it, which read as an opening
+            # of the end vertex, ~2 times its neighbours')
+            ends = np.bincount(np.searchsorted(self.all_dofs_sorted, self.edges.ravel()),
+                               minlength=len(self.all_dofs)) == 1
+            tip_a = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 0])]
+            tip_b = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 1])]
+            ahead = ((along < 0) & tip_a) | ((along > 1) & tip_b)
+            near = (distance[rows, best] <= reach) & ~ahead
             start = imap.local_range[0]
             for row, e, t in zip(rows[near], edge[near], theta[near]):
                 P.setValue(int(row + start), int(self.edges[e, 0]), 1.0 - t, addv=True)

@@ -122,7 +122,7 @@ def test_injection_conserves_the_fluid_mass(leakoff):
 def test_pressurised_crack_opens_like_sneddon():
     """Fixed pressure p = 0.3 of the breakdown pressure K_IC/sqrt(π a), no flow, a/ℓ = 10,
     h/ℓ = 1/2: the band opens more than Sneddon's crack, as one a little longer (measured by
-    hand: +13 % in volume at a/ℓ = 10, +8 % at 20, +4 % at 40, first order in ℓ/a); here the
+    hand: +17 % in volume at a/ℓ = 10, +10 % at 20; benchmarks/sneddon.py); here the
     volume must lie within [1, 1.25] of 2π p a²/E' and the centre opening within [0.95, 1.15]
     of 4 p a/E' — a wrong load or aperture by a factor 2 is far outside."""
     p = 0.3 * 0.52e6 / math.sqrt(math.pi * A)
@@ -139,6 +139,11 @@ def test_pressurised_crack_opens_like_sneddon():
     centre = np.interp(0.0, np.sort(x), w[np.argsort(x)])
     reference = analytical.sneddon_opening(0.0, A, p, E_PRIME)
     assert 0.95 <= centre / reference <= 1.15
+    # the band's cap beyond the tips is not read as opening: it was, and the end vertices
+    # then opened 2.9 and 3.4 times as much as their neighbours (measured by hand); now 0.7
+    # and 1.26 times (the last vertex is the ridge's, a little beyond the drawn tip)
+    ends = w[np.argsort(x)]
+    assert ends[0] < 1.5 * ends[1] and ends[-1] < 1.5 * ends[-2]
 
 
 def test_fracture_geometry_is_written_with_the_fields(shared_tmp_path):
