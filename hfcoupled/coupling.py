@@ -383,7 +383,6 @@ class HydraulicFracture(Poroelasticity):
         p.x.array[:n_flow] = self.pressure_scale * x[n_state:]
         p.x.scatter_forward()
         self._update_aperture()
-        self._update_face_pressure()
 
     def _pack(self, X: PETSc.Vec) -> None:
         n_state, n_flow = self._num_owned, self.gamma.num_owned
@@ -434,10 +433,12 @@ class HydraulicFracture(Poroelasticity):
         return out
 
     def _newton(self, drained: bool) -> StepReport:
-        self._update_face_pressure()
         if self._dt == 0.0 or self.fixed_pressure:  # t = 0+ (no fluid injected yet) or no
-            return super()._newton(drained)        # flow: p_f stays at its initial value
-        return self._monolithic(drained)
+            report = super()._newton(drained)      # flow: p_f stays at its initial value
+        else:
+            report = self._monolithic(drained)
+        self._update_face_pressure()  # for the damage solve that follows (not per residual)
+        return report
 
     def _prepare(self, drained: bool) -> None:
         """The operators of a (u, p_m, p_f) solve for the current d, Γ_h and step."""
