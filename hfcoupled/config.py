@@ -938,7 +938,7 @@ def schema_markdown() -> str:
            "times = [100.0, 1000.0]",
            'profiles = [{ name = "centreline", start = [0.5, 0.0], end = [0.5, 10.0], '
            "points = 81 }]", "```", ""]
-    section = None
+    sections: dict[str, list[str]] = {}  # one table per section, in order of first key
     for name, key in SCHEMA.items():
         parts = name.split(".")
         if parts[0] == "boundary":
@@ -948,18 +948,18 @@ def schema_markdown() -> str:
             name = ".".join(["boundary", "SIDE", *parts[2:]])
         else:
             top = parts[0]
-        if top != section:
-            section = top
-            out += ["", f"## [{section}]", ""]
-            if top == "boundary.SIDE":
-                out += [f"One table per side: SIDE is {', '.join(SIDES)} "
-                        f"(`[boundary.{SIDES[0]}]`, ...).", ""]
-            out += ["| key | unit | default | allowed | meaning |",
-                    "| --- | --- | --- | --- | --- |"]
         default = "derived" if key.derived else f"`{_toml_literal(key.default)}`"
         doc = key.doc.replace("|", "\\|")
         allowed = key.allowed.replace("|", "\\|")
-        out.append(f"| `{name}` | {key.unit} | {default} | {allowed} | {doc} |")
+        sections.setdefault(top, []).append(
+            f"| `{name}` | {key.unit} | {default} | {allowed} | {doc} |")
+    for section, rows in sections.items():
+        out += ["", f"## [{section}]", ""]
+        if section == "boundary.SIDE":
+            out += [f"One table per side: SIDE is {', '.join(SIDES)} "
+                    f"(`[boundary.{SIDES[0]}]`, ...).", ""]
+        out += ["| key | unit | default | allowed | meaning |",
+                "| --- | --- | --- | --- | --- |", *rows]
     out += ["", "## Checks across keys", "",
             "- `insitu.s_hmin <= insitu.s_hmax`; `time.dt <= time.end`; every "
             "`output.times` entry in (0, `time.end`]; `domain.mesh_size <= min(domain.width, "
