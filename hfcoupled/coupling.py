@@ -219,7 +219,6 @@ class HydraulicFracture(Poroelasticity):
         self._dt, self._t_old = 0.0, 0.0
         self.injected_volume = self.leaked_volume = self.initial_volume = 0.0
         self.rebuilds = 0
-        self.line_search = LINE_SEARCHES[0]  # of the last (u, p_m, p_f) solve
         self._snes = self._load = self._X = self._F = self._J = None
 
     # ------------------------------------------------------------------ Γ_h
@@ -471,7 +470,6 @@ class HydraulicFracture(Poroelasticity):
             reason = self._snes.getConvergedReason()
             its += self._snes.getIterationNumber()
             linear += self._snes.getLinearSolveIterations()
-            self.line_search = line_search  # the one that converged, or the last one tried
             if reason > 0:
                 break
         start.destroy()

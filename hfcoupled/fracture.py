@@ -331,7 +331,7 @@ class LubricationMesh:
             # Not beyond a tip (an end of Γ_h): the fluid presses on the faces, not on the
             # rock ahead of them, and the band's cap there opens nothing (its ∇d runs along
             # the crack: (u − ū)·∇d there is the stretch along it, which read as an opening
-            # of the end vertex, ~2 times its neighbours')
+            # of the end vertex, 3 times its neighbours')
             ends = np.bincount(np.searchsorted(self.all_dofs_sorted, self.edges.ravel()),
                                minlength=len(self.all_dofs)) == 1
             tip_a = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 0])]

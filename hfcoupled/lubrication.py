@@ -26,8 +26,8 @@ the design's default and is still to be built: issue #4.)
 Pressure stabilisation: the aperture of a vertex is read off the displacement across a damage
 band some 4ℓ wide, so pressure modes shorter than ℓ open the band almost not at all, and a volume
 constraint per vertex (the storage term when the flow is slow: a closed crack, a viscous fluid,
-the first steps at a well's point source) makes them blow up into a checkerboard (seen: ±4 MPa
-vertex to vertex after one step of a 0.1 Pa s fluid). As for the P1–P1 Biot equations (Aguilar,
+the first steps at a well's point source) makes them blow up into a checkerboard (seen: 3.6 MPa
+at the well, −1 MPa at its neighbours, after one step of a 0.1 Pa s fluid). As for the P1–P1 Biot equations (Aguilar,
 Gaspar, Lisbona & Rodrigo 2008, τ = h²/(4(λ + 2G))), the residual gets
 
     + ∫_Γ τ ∂(p − p^n) ∂φ_i ds,   τ = β h_Γ² ℓ/E'  (m³/Pa),
