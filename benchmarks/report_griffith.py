@@ -6,20 +6,24 @@ from report import figure, measured, missing, pct, table
 
 NAME = "griffith"
 SECTION = "6"
+VERIFIED_A_OVER_ELL = 20  #: the a/ℓ of the issue's check over several h/ℓ
 
 
 def _frac(x: float) -> str:
     return "1" if x == 1 else f"1/{1 / x:g}"
 
 
-def _finest(res):
-    """The runs at the finest a/ℓ (the verification runs of the issue's 5 %)."""
-    top = max(r["a_over_ell"] for r in res["runs"])
-    return [r for r in res["runs"] if r["a_over_ell"] == top]
-
-
 def _met(r, tol) -> bool:
     return r.get("propagated") is True and r["bracket_error"] < tol
+
+
+def _runs(res, model="quarter", **fixed):
+    return [r for r in res["runs"] if r["model"] == model
+            and all(r[k] == v for k, v in fixed.items())]
+
+
+def _error(r) -> str:
+    return pct(r["error"], 1) if r.get("propagated") is True else "no onset"
 
 
 def summary_rows(res) -> list[list[str]]:
@@ -28,18 +32,21 @@ def summary_rows(res) -> list[list[str]]:
     tol = res["setup"]["tolerance"]
     rows = []
     for loading in ("tension", "pressure"):
-        rs = sorted([r for r in _finest(res) if r["loading"] == loading],
+        rs = sorted(_runs(res, loading=loading, a_over_ell=VERIFIED_A_OVER_ELL),
                     key=lambda r: -r["h_over_ell"])
         if not rs:
             continue
-        rows.append([f"Griffith onset, {'remote tension' if loading == 'tension' else 'crack pressure'}"
-                     f", a/ℓ = {rs[0]['a_over_ell']:g}",
+        fine = [r for r in rs if r["h_over_ell"] <= 0.5]
+        label = "remote tension" if loading == "tension" else "crack pressure"
+        rows.append([f"Griffith onset, {label}, a/ℓ = {VERIFIED_A_OVER_ELL}, h/ℓ ≤ 1/2",
                      f"within {tol:.0%} of sqrt(E' G_c,eff/(π a))/F",
-                     "; ".join(f"h/ℓ = {_frac(r['h_over_ell'])}: "
-                               + (f"{pct(r['error'], 1)} (plain {pct(r['error_plain'], 1)})"
-                                  if r.get("propagated") is True else "no onset")
-                               for r in rs),
-                     "yes" if all(_met(r, tol) for r in rs) else "**no**", SECTION])
+                     "; ".join(f"h/ℓ = {_frac(r['h_over_ell'])}: {_error(r)}" for r in fine),
+                     "yes" if fine and all(_met(r, tol) for r in fine) else "**no**", SECTION])
+        coarse = [r for r in rs if r["h_over_ell"] > 0.5]
+        for r in coarse:
+            rows.append([f"Griffith onset, {label}, a/ℓ = {VERIFIED_A_OVER_ELL}, "
+                         f"h/ℓ = {_frac(r['h_over_ell'])}", f"within {tol:.0%}", _error(r),
+                         "yes" if _met(r, tol) else "**no**", SECTION])
     return rows
 
 
@@ -51,76 +58,113 @@ def validation_section(res) -> str:
     tol = s["tolerance"]
     out.append(
         f"**Set-up.** `{s['case']}`: a damage band of half-length a = {s['half_length_m']:g} m "
-        f"(`damage.initial_cracks`, an edge line of the mesh, drawn with the AT1 optimal "
-        f"profile) in the middle of a 1 m × 1 m plate of dry rock, E' = "
-        f"{s['plane_strain_modulus_Pa'] / 1e9:.4g} GPa, G_c = "
-        f"{s['critical_energy_release_rate_J_per_m2']:g} J/m²; bottom and left sides on "
-        f"rollers. Loaded either by a rising remote tension on the top side or, with the top "
-        f"free, by a rising pressure on the crack faces (`damage.crack_pressure`, the "
-        f"potential p ∫ u·∇d dx). ℓ and the mesh size h within 3ℓ of the crack line "
-        f"(`domain.refinements`) vary; the load starts at 0.4 σ₀ and rises by "
-        f"{s['load_step']:.0%} of σ₀ = sqrt(E' G_c/(π a)) = {s['plain_critical_Pa'] / 1e6:.4g} "
-        f"MPa per step; a step in which the crack grows by more than a/4 is cut back "
-        f"(`damage.max_crack_growth`) down to 1/16 of a step, so that the onset is bracketed "
-        f"within {pct(s['load_resolution'], 2)} of σ₀. The onset is the first step in which "
-        f"the crack length (damage functional) grows by more than a/4.\n")
+        f"(`damage.initial_cracks`, drawn with the AT1 optimal profile) in the middle of a "
+        f"1 m × 1 m plate of dry rock, E' = {s['plane_strain_modulus_Pa'] / 1e9:.4g} GPa, "
+        f"G_c = {s['critical_energy_release_rate_J_per_m2']:g} J/m². By symmetry the quarter "
+        f"x, y ≥ 0 is modelled: rollers on its left and bottom sides, the crack along the "
+        f"bottom one (half its band in the domain). Loaded either by a rising remote tension "
+        f"on the top side or, with the top free, by a rising pressure on the crack faces "
+        f"(`damage.crack_pressure`, the potential p ∫ u·∇d dx). ℓ and the mesh size h within "
+        f"3ℓ of the crack line (`domain.refinements`) vary; the load starts at 0.4 σ₀ and "
+        f"rises by {s['load_step']:.0%} of σ₀ = sqrt(E' G_c/(π a)) = "
+        f"{s['plain_critical_Pa'] / 1e6:.4g} MPa per step; a step in which the crack length "
+        f"(damage functional) grows by more than a/4 is cut back (`damage.max_crack_growth`) "
+        f"down to 1/16 of a step, so that the onset is bracketed within "
+        f"{pct(s['load_resolution'], 2)} of σ₀. The onset is the first step in which the tip "
+        f"(the farthest vertex on the crack's line with d ≥ 0.95) moves by more than a/8. "
+        f"One run models the whole plate instead (bottom and left sides on rollers, the "
+        f"crack in its middle, inside the mesh).\n")
     out.append(
         f"**Reference.** Griffith–Irwin: σ_c = sqrt(E' G_c,eff/(π a))/F, with the effective "
         f"toughness of the AT1 band on a mesh of size h, G_c,eff = G_c(1 + 3h/(8ℓ)) (Bourdin, "
-        f"Francfort & Marigo 2008), and F = sqrt(sec(π a/W)) = {res['runs'][0]['width_factor']:.4f}, "
-        f"the width factor of a centre crack (Tada, Paris & Irwin 2000; the roller on the left "
-        f"side, a mirror, instead of a free side changes it by < 0.3 %). By superposition the "
-        f"critical crack pressure is the same σ_c. **Tolerance {tol:.0%}** (issue #3), "
-        f"applied to the whole load bracket of the onset step. The error against the plain "
-        f"σ₀ (nominal G_c, F = 1) is given too.\n")
+        f"Francfort & Marigo 2008), and F = sqrt(sec(π a/W)) = "
+        f"{res['runs'][0]['width_factor']:.4f}, the width factor of a centre crack (Tada, "
+        f"Paris & Irwin 2000). By superposition the critical crack pressure is the same σ_c. "
+        f"**Tolerance {tol:.0%}** (issue #3), applied to the whole load bracket of the onset "
+        f"step. The error against the plain σ₀ (nominal G_c, F = 1) is given too.\n")
     out.append(f"**Command.** `{res['command']}`\n")
     out.append(measured(res))
     rows = []
-    for r in sorted(res["runs"], key=lambda r: (r["loading"] != "tension", r["a_over_ell"],
-                                                -r["h_over_ell"])):
+    for r in sorted(res["runs"], key=lambda r: (r["model"] != "quarter",
+                                                r["loading"] != "tension",
+                                                r["a_over_ell"], -r["h_over_ell"])):
         ok = r.get("propagated") is True
-        rows.append([r["loading"], f"{r['a_over_ell']:g}", _frac(r["h_over_ell"]),
+        rows.append([r["model"], r["loading"], f"{r['a_over_ell']:g}", _frac(r["h_over_ell"]),
                      str(r["dofs"]), f"{r['critical'] / 1e6:.4f}",
                      f"{r['lower'] / 1e6:.4f}–{r['upper'] / 1e6:.4f}" if ok else "—",
                      pct(r["error"], 1) if ok else "—",
                      pct(r["bracket_error"], 1) if ok else "—",
                      pct(r["error_plain"], 1) if ok else "—",
+                     f"{r['tip_advance_before_onset'] / s['half_length_m']:.3f}",
+                     f"{r['functional_growth_before_onset'] / s['half_length_m']:.3f}",
                      str(r["steps"]), str(r["staggered_iterations"]), f"{r['wall_s']:.0f}",
                      "yes" if _met(r, tol) else "no"])
-    out.append(table(["loading", "a/ℓ", "h/ℓ", "dofs", "σ_c [MPa]", "onset bracket [MPa]",
-                      "error (midpoint)", "error (bracket)", "error vs plain σ₀", "steps",
-                      "staggered its", "wall [s]", f"within {tol:.0%}"], rows,
-                     "llrrrrrrrrrrl") + "\n")
-    out.append(figure(NAME, "Crack growth vs load, and the onset error vs l/a"))
-    tension = sorted([r for r in res["runs"] if r["loading"] == "tension"
-                      and r["h_over_ell"] == 0.5 and r.get("propagated") is True],
-                     key=lambda r: r["a_over_ell"])
-    finest = [r for r in _finest(res) if r.get("propagated") is True]
-    text = []
-    if len(tension) >= 2:
-        text.append(
-            "**Reading.** Under remote tension the onset error against σ_c shrinks as ℓ/a does: "
-            + ", ".join(f"{pct(r['error'], 1)} at a/ℓ = {r['a_over_ell']:g}" for r in tension)
-            + " (h/ℓ = 1/2), about in proportion to ℓ/a. The onset is early because the band's "
-            "damage reaches 2ℓ beyond the drawn tips and softens the rock there: the crack acts "
-            "as a longer one; with σ ∝ a^(−1/2) these errors correspond to a + "
-            + ", ".join(f"{((1 + r['error']) ** -2 - 1) * r['a_over_ell']:.1f}ℓ" for r in tension)
-            + " respectively.")
-    by_h = sorted([r for r in finest if r["loading"] == "tension"], key=lambda r: -r["h_over_ell"])
-    if len(by_h) >= 2:
-        text.append(
-            "At a/ℓ = " + f"{by_h[0]['a_over_ell']:g}" + " the effective-G_c correction removes "
-            "the mesh dependence: against the plain σ₀ the errors are "
-            + ", ".join(f"{pct(r['error_plain'], 1)} (h/ℓ = {_frac(r['h_over_ell'])})" for r in by_h)
-            + ", against σ_c(G_c,eff) " + ", ".join(pct(r["error"], 1) for r in by_h) + ".")
-    pressure = [r for r in finest if r["loading"] == "pressure"]
-    if pressure:
-        text.append(
-            "Under crack pressure the onset is closer to σ_c ("
-            + ", ".join(f"{pct(r['error'], 1)} at h/ℓ = {_frac(r['h_over_ell'])}" for r in pressure)
-            + "): the smeared pressure work −p∫u·∇d dx measures less opening than the sharp "
-            "crack has (u varies across the band), which delays the onset and partly offsets "
-            "the longer effective crack.")
-    if text:
-        out.append(" ".join(text) + "\n")
+    out.append(table(["model", "loading", "a/ℓ", "h/ℓ", "dofs", "σ_c [MPa]",
+                      "onset bracket [MPa]", "error (midpoint)", "error (bracket)",
+                      "error vs plain σ₀", "tip advance before onset / a",
+                      "functional growth before onset / a", "steps", "staggered its",
+                      "wall [s]", f"within {tol:.0%}"], rows, "lllrrrrrrrrrrrrl") + "\n")
+    out.append(figure(NAME, "Tip against load, onset error against h/ℓ and against ℓ/a"))
+    out.append(_reading(res))
     return "\n".join(out)
+
+
+def _reading(res) -> str:
+    tol = res["setup"]["tolerance"]
+    text = []
+    for loading in ("tension", "pressure"):
+        rs = sorted([r for r in _runs(res, loading=loading, a_over_ell=VERIFIED_A_OVER_ELL)
+                     if r.get("propagated") is True], key=lambda r: -r["h_over_ell"])
+        if len(rs) >= 2:
+            text.append(
+                f"*{loading.capitalize()}, a/ℓ = {VERIFIED_A_OVER_ELL}.* Against σ_c(G_c,eff) the "
+                "onset is " + ", ".join(f"{pct(r['error'], 1)} off at h/ℓ = "
+                                         f"{_frac(r['h_over_ell'])}" for r in rs)
+                + "; against the plain σ₀ " + ", ".join(pct(r["error_plain"], 1) for r in rs)
+                + f": the mesh enters the onset through G_c,eff, and the correction takes out "
+                "most of it. Within the {:.0%}: ".format(tol)
+                + (", ".join(_frac(r["h_over_ell"]) for r in rs if _met(r, tol)) or "none")
+                + ".")
+    series = sorted([r for r in _runs(res, h_over_ell=0.5) if r.get("propagated") is True],
+                    key=lambda r: (r["loading"], r["a_over_ell"]))
+    for loading in ("tension", "pressure"):
+        sub = [r for r in series if r["loading"] == loading]
+        if len(sub) >= 2:
+            text.append(
+                f"*ℓ/a, {loading}, h/ℓ = 1/2.* "
+                + ", ".join(f"{pct(r['error'], 1)} at a/ℓ = {r['a_over_ell']:g}" for r in sub)
+                + ": a crack a few ℓ long starts to grow below Griffith's load (the band's "
+                "process zone, of size ℓ, is not small against a); LEFM is the a ≫ ℓ limit.")
+    quarter = [r for r in res["runs"] if r["model"] == "quarter" and r.get("propagated") is True]
+    if quarter:
+        tips = [abs(r["tip_advance_before_onset"]) for r in quarter]
+        grown = [r["functional_growth_before_onset"] for r in quarter]
+        text.append(
+            "*Before the onset* the tip does not move (at most "
+            f"{max(tips) / res['setup']['half_length_m']:.3f} a in any quarter-plate run), "
+            "while the damage functional grows by "
+            f"{min(grown) / res['setup']['half_length_m']:.2f}–"
+            f"{max(grown) / res['setup']['half_length_m']:.2f} a: the band widens (the P1 band "
+            "reaches d = 1 only on the nodes of the crack line; the elements beside it keep a "
+            "little stiffness, carry strain and keep damaging), the more the coarser the mesh. "
+            "That is why the onset is read from the tip and not from the functional.")
+    whole = [r for r in res["runs"] if r["model"] == "whole" and r.get("propagated") is True]
+    for r in whole:
+        twin = [q for q in quarter if q["loading"] == r["loading"]
+                and q["a_over_ell"] == r["a_over_ell"] and q["h_over_ell"] == r["h_over_ell"]]
+        if twin:
+            q = twin[0]
+            text.append(
+                f"*The whole plate* (the crack inside the mesh, a/ℓ = {r['a_over_ell']:g}, "
+                f"h/ℓ = {_frac(r['h_over_ell'])}, {r['loading']}) starts to grow at "
+                f"{pct(r['error'], 1)}, against {pct(q['error'], 1)} for the quarter: its "
+                "damage functional grows by "
+                f"{r['functional_growth_before_onset'] / res['setup']['half_length_m']:.2f} a "
+                "before the onset (quarter: "
+                f"{q['functional_growth_before_onset'] / res['setup']['half_length_m']:.2f} a). "
+                "Inside an unstructured mesh the band loses its symmetry: the opening "
+                "concentrates in the elements on one side of the crack line, which widen the "
+                "band on that side, make the crack more compliant and bring the onset forward. "
+                "On the quarter plate the symmetry line holds the band symmetric, as the "
+                "continuum solution is.")
+    return "\n\n".join(text) + "\n" if text else ""

@@ -230,7 +230,8 @@ def _keys() -> list[Key]:
         K("damage.max_crack_growth", float, 0.0, "m", ">= 0",
           "Cap on the growth of the crack length in one step (0: none): a step that grows "
           "more is cut back, down to time.dt_min. Resolves the load at which an unstable "
-          "crack runs to within a step of time.dt_min.", _nonnegative),
+          "crack runs to within a step of time.dt_min. The crack length is that of the "
+          "domain's damage: a band along a symmetry side counts half.", _nonnegative),
         K("damage.stop_crack_length", float, 0.0, "m", ">= 0",
           "End the run as soon as the crack length (damage functional) exceeds this, even "
           "within the staggered iterations of a step (0: never). For load-controlled "
@@ -820,8 +821,45 @@ def _kgd_checks(c: Case) -> list[str]:
     return errors
 
 
+@dataclass(frozen=True)
+class GriffithCrack:
+    """The Griffith benchmark's crack, in the plate it is a part of.
+
+    The domain may be the whole plate or, using its symmetry, a half or a quarter of it: a crack
+    drawn along the bottom side (a roller, its symmetry line) has half its damage band in the
+    domain; a crack starting at x = 0 (the left side, a roller) is the right half of a centre
+    crack of a plate twice as wide.
+    """
+
+    half_length: float   #: a (m), of the whole crack
+    plate_width: float   #: W (m), of the whole plate
+    mirrored_x: bool     #: the domain is the right half (x >= 0) of the plate
+    mirrored_y: bool     #: the domain is the upper half (y >= 0): the crack lies on y = 0
+
+    @property
+    def copies(self) -> int:
+        """How many times the domain's part of the band makes the whole crack's: 1, 2 or 4."""
+        return (2 if self.mirrored_x else 1) * (2 if self.mirrored_y else 1)
+
+    def modelled(self, length: float) -> float:
+        """The part of a crack length (m, damage functional, whole crack) in the domain."""
+        return length / self.copies
+
+
+def griffith_crack(c: "Case") -> GriffithCrack:
+    """The crack of a Griffith case (call after :func:`_griffith_checks` found no error)."""
+    crack = c["damage.initial_cracks"][0]
+    (x0, y0), (x1, y1) = crack["start"], crack["end"]
+    mirrored_x = min(x0, x1) == 0.0
+    length = abs(x1 - x0)
+    return GriffithCrack(half_length=length if mirrored_x else length / 2,
+                         plate_width=c["domain.width"] * (2 if mirrored_x else 1),
+                         mirrored_x=mirrored_x, mirrored_y=y0 == y1 == 0.0)
+
+
 def _griffith_checks(c: Case) -> list[str]:
-    """One straight horizontal crack, centred in x, under a rising tension or crack pressure."""
+    """One straight horizontal crack centred in the plate (or on its symmetry lines), under a
+    rising tension or crack pressure."""
     errors = []
     if c["damage.model"] == "none":
         errors.append("damage.model = 'none' is not allowed with case.benchmark = 'griffith': "
@@ -837,14 +875,19 @@ def _griffith_checks(c: Case) -> list[str]:
         errors.append(f"damage.initial_cracks[0] = {cracks[0]!r} is not allowed with "
                       "case.benchmark = 'griffith': the crack must be horizontal (normal to "
                       "the top load)")
-    if not math.isclose((x0 + x1) / 2, width / 2, rel_tol=1e-9):
+        return errors
+    mirrored = min(x0, x1) == 0.0
+    if not mirrored and not math.isclose((x0 + x1) / 2, width / 2, rel_tol=1e-9):
         errors.append(f"damage.initial_cracks[0] = {cracks[0]!r} is not allowed with "
                       f"case.benchmark = 'griffith': it must be centred at x = {width / 2!r} "
-                      "(the width factor is that of a centre crack)")
-    if abs(x1 - x0) / 2 / width >= 0.35:
-        errors.append(f"damage.initial_cracks[0]: a/W = {abs(x1 - x0) / 2 / width:.3g} is not "
-                      "allowed with case.benchmark = 'griffith': must be < 0.35 (range of the "
-                      "width factor)")
+                      "(the width factor is that of a centre crack), or start at x = 0 (the "
+                      "left roller as its symmetry line)")
+        return errors
+    crack = griffith_crack(c)
+    if crack.half_length / crack.plate_width >= 0.35:
+        errors.append(f"damage.initial_cracks[0]: a/W = "
+                      f"{crack.half_length / crack.plate_width:.3g} is not allowed with "
+                      "case.benchmark = 'griffith': must be < 0.35 (range of the width factor)")
     pressure = c["damage.crack_pressure_rate"] > 0
     tension = c["boundary.top.normal_stress_rate"] < 0
     if pressure == tension or (tension and c["boundary.top.normal_stress"] > 0) or (

@@ -270,35 +270,56 @@ class GriffithVerification(Verification):
     """Onset of growth of the one initial crack (``damage.initial_cracks``) under a rising load.
 
     The load is the remote tension −N(t) of the top side (traction) or the crack pressure p(t).
-    Growth has started at the first step in which the crack length (damage functional) grows
-    by more than :attr:`growth` × a: load-controlled growth is unstable, so the crack then
-    runs, and the onset lies between the loads of that step and the one before. (Before it,
-    the damage at the tips grows a little with the load, by a fraction of ℓ per step.)
+    Growth has started at the first step in which the tip (:meth:`tip`: the farthest broken
+    vertex on the crack's line) moves by more than :attr:`growth` × a: load-controlled
+    growth is unstable, so the crack then runs, and the onset lies between the loads of that
+    step and the one before. (Before it the tip does not move, but the band widens and its
+    damage functional grows: by 30 % on h = ℓ. That growth is no propagation, so the damage
+    functional does not tell the onset.) The domain may be a half or a quarter of the plate
+    (:class:`config.GriffithCrack`).
     """
 
     name = "griffith"
-    columns = [("load", "Pa"), ("load_over_critical", "-")]
-    growth = 0.25  # of a: far above the sub-critical growth at the tips (a few ℓ/a), far below a run
+    columns = [("load", "Pa"), ("load_over_critical", "-"), ("crack_tip", "m")]
+    broken = 0.95  # d at which a vertex counts as broken, for the tip
+    growth = 0.125  # of a, per tip, in one step: a run (the tip does not move before it)
     tolerance = 0.05  # the issue's 5 %
 
     def __init__(self, case: Case, problem, field):
         from .damage import NORMALISATION, plane_strain_modulus
-        from .config import damage_mesh_size
+        from .config import damage_mesh_size, griffith_crack
 
         self.case, self.problem, self.field = case, problem, field
-        (x0, y0), (x1, y1) = (case["damage.initial_cracks"][0][k] for k in ("start", "end"))
-        self.half_length = a = math.hypot(x1 - x0, y1 - y0) / 2
+        self.crack = griffith_crack(case)
+        self.half_length = a = self.crack.half_length
         self.by_pressure = problem.has_crack_pressure
         E = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
         gc, ell = case["rock.critical_energy_release_rate"], case["damage.length_scale"]
         self.h, self.ell = damage_mesh_size(case), ell
         self.effective_gc = gc * (1 + self.h / (NORMALISATION[case["damage.functional"]] * ell))
-        self.width_factor = analytical.centre_crack_width_factor(a, case["domain.width"])
+        self.width_factor = analytical.centre_crack_width_factor(a, self.crack.plate_width)
         self.plain = analytical.griffith_critical_stress(E, gc, a)
         self.critical = analytical.griffith_critical_stress(E, self.effective_gc, a,
                                                             self.width_factor)
-        self.history = []  # (t, load, crack length)
+        self.history = []  # (t, load, crack length, tip)
         self.snapshots = {}
+        # the vertices on the crack's line (within h of it), and their distance along it from
+        # the crack's centre (m)
+        crack = case["damage.initial_cracks"][0]
+        space = field.d.function_space
+        xy = space.tabulate_dof_coordinates()[:space.dofmap.index_map.size_local, :2]
+        centre = 0.0 if self.crack.mirrored_x else (crack["start"][0] + crack["end"][0]) / 2
+        self._on_line = np.abs(xy[:, 1] - crack["start"][1]) <= self.h
+        self._along = np.abs(xy[self._on_line, 0] - centre)
+
+    def tip(self) -> float:
+        """Half-length (m) of the crack as broken: the farthest vertex on its line with
+        d >= :attr:`broken` from the centre (the band's width does not enter it)."""
+        from mpi4py import MPI
+
+        broken = self.field.d.x.array[:self._on_line.size][self._on_line] >= self.broken
+        local = self._along[broken].max() if broken.any() else 0.0
+        return self.problem.comm.allreduce(local, op=MPI.MAX)
 
     def load(self, t: float) -> float:
         if self.by_pressure:
@@ -308,20 +329,21 @@ class GriffithVerification(Verification):
 
     def record(self, time, problem):
         load = self.load(time)
-        self.history.append((time, load, self.field.crack_length()))
+        tip = self.tip()
+        self.history.append((time, load, self.field.crack_length(), tip))
         if len(self.history) == 1:
             self.snapshots["initial"] = (load, _gather_p1(self.field.d))
-        return {"load": load, "load_over_critical": load / self.critical}
+        return {"load": load, "load_over_critical": load / self.critical, "crack_tip": tip}
 
     def onset(self):
-        """(index of the onset step or None, initial crack length)."""
-        lengths = np.array([h[2] for h in self.history])
-        grown = np.nonzero(np.diff(lengths) > self.growth * self.half_length)[0] + 1
-        return (int(grown[0]) if grown.size else None), float(lengths[0])
+        """Index of the onset step, or None."""
+        tips = np.array([h[3] for h in self.history])
+        grown = np.nonzero(np.diff(tips) > self.growth * self.half_length)[0] + 1
+        return int(grown[0]) if grown.size else None
 
     def summary(self):
         self.snapshots["final"] = (self.history[-1][1], _gather_p1(self.field.d))
-        index, initial = self.onset()
+        index = self.onset()
         out = {"benchmark": "griffith", "loading": "crack_pressure" if self.by_pressure
                else "remote_tension", "half_length_m": self.half_length,
                "length_scale_m": self.ell, "h_over_length_scale": self.h / self.ell,
@@ -329,8 +351,12 @@ class GriffithVerification(Verification):
                "effective_critical_energy_release_rate_J_per_m2": self.effective_gc,
                "width_factor": self.width_factor,
                "critical_stress_Pa": self.critical, "critical_stress_plain_Pa": self.plain,
-               "initial_crack_length_m": initial, "growth_threshold_m": self.growth
-               * self.half_length}
+               "plate_width_m": self.crack.plate_width,
+               "copies_of_the_domain": self.crack.copies,
+               # of the band in the domain (a symmetry line halves it), damage functional
+               "initial_crack_length_m": self.history[0][2],
+               "initial_tip_m": self.history[0][3], "final_tip_m": self.history[-1][3],
+               "growth_threshold_m": self.growth * self.half_length}
         if index is None or index == 0:
             out.update(propagated=False if index is None else "at the first load",
                        errors={}, passed=False)
@@ -352,22 +378,31 @@ class GriffithVerification(Verification):
         import matplotlib.pyplot as plt
         from matplotlib.tri import Triangulation
 
-        _, load, length = np.array(self.history).T
+        _, load, length, tip = np.array(self.history).T
         fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
         ax = axes[0]
-        ax.plot(load / 1e6, length, "o-", ms=3, label="hfcoupled")
+        ax.plot(load / 1e6, tip, "o-", ms=3, label="crack tip (farthest d ≥ 0.95)")
         ax.axvline(self.critical / 1e6, color="C1", label="sqrt(E' G_c,eff/(π a))/F")
         ax.axvline(self.plain / 1e6, color="C2", ls="--", label="sqrt(E' G_c/(π a))")
         ax.set_xlabel("crack pressure [MPa]" if self.by_pressure else "remote tension [MPa]")
-        ax.set_ylabel("crack length (damage functional) [m]")
-        ax.legend(fontsize=8)
-        a, centre = self.half_length, np.mean(self.case["damage.initial_cracks"][0]["start"][1])
-        x_mid = np.mean([self.case["damage.initial_cracks"][0][k][0] for k in ("start", "end")])
+        ax.set_ylabel("half-length of the broken crack [m]")
+        functional = ax.twinx()
+        functional.plot(load / 1e6, length, "s:", ms=2.5, color="0.5")
+        functional.set_ylabel("crack length (damage functional) [m]" if self.crack.copies == 1
+                              else "crack length (damage functional) in the domain "
+                              f"(1/{self.crack.copies} of the crack) [m]", color="0.4",
+                              fontsize=8)
+        ax.legend(fontsize=8, loc="upper left")
+        a, crack = self.half_length, self.case["damage.initial_cracks"][0]
+        centre = (0.0 if self.crack.mirrored_x else (crack["start"][0] + crack["end"][0]) / 2,
+                  crack["start"][1])
         for ax, key in zip(axes[1:], ("initial", "final")):
             value, (xy, d) = self.snapshots[key]
-            near = (np.abs(xy[:, 0] - x_mid) < 4 * a) & (np.abs(xy[:, 1] - centre) < 1.5 * a)
-            tri = Triangulation(xy[near, 0], xy[near, 1])
-            image = ax.tripcolor(tri, d[near], shading="gouraud", cmap="inferno_r", vmin=0,
+            near = ((np.abs(xy[:, 0] - centre[0]) < 4 * a)
+                    & (np.abs(xy[:, 1] - centre[1]) < 1.5 * a))
+            xy, d = _mirrored(xy[near], d[near], self.crack.mirrored_x, self.crack.mirrored_y)
+            tri = Triangulation(xy[:, 0], xy[:, 1])
+            image = ax.tripcolor(tri, d, shading="gouraud", cmap="inferno_r", vmin=0,
                                  vmax=1)
             ax.set_aspect("equal")
             ax.set_title(f"damage, {key}: load {value / 1e6:.3g} MPa")
@@ -377,6 +412,18 @@ class GriffithVerification(Verification):
         fig.suptitle(f"Griffith — {self.case['case.name']}: a = {a:g} m, ℓ = {self.ell:g} m, "
                      f"h/ℓ = {self.h / self.ell:.3g}")
         output.save_figure(fig, "griffith.png")
+
+
+def _mirrored(xy, values, in_x: bool, in_y: bool):
+    """Points and values with their mirror images about x = 0 and/or y = 0 (a half or quarter
+    model drawn whole); the points on a mirror line are not repeated."""
+    for axis, mirror in ((0, in_x), (1, in_y)):
+        if mirror:
+            off = xy[:, axis] > 1e-9 * np.abs(xy).max()
+            image = xy[off].copy()
+            image[:, axis] *= -1
+            xy, values = np.vstack([xy, image]), np.concatenate([values, values[off]])
+    return xy, values
 
 
 def _gather_p1(function):

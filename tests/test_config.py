@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 
 from hfcoupled import config
-from hfcoupled.config import SCHEMA, SIDES, CaseError, from_dict, load, parse_overrides
+from hfcoupled.config import (SCHEMA, SIDES, CaseError, from_dict, griffith_crack, load,
+                              parse_overrides)
 
 pytestmark = pytest.mark.serial
 
@@ -700,14 +701,37 @@ def test_griffith_demo_with_crack_pressure_is_valid():
     assert case["damage.crack_pressure_rate"] == 2e5
 
 
+WHOLE = {"domain": {"width": 1.0, "height": 1.0, "refinements": []},     # the demo: a quarter
+         "damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.5]}]}}
+
+
+@pytest.mark.parametrize("patch, half_length, width, copies", [
+    (WHOLE, 0.1, 1.0, 1),
+    ({}, 0.1, 1.0, 4),                           # on both symmetry lines
+    ({"domain": {"height": 1.0},
+      "damage": {"initial_cracks": [{"start": [0.0, 0.5], "end": [0.1, 0.5]}]}},
+     0.1, 1.0, 2),                               # the right half of the plate
+    ({"domain": {"width": 1.0, "refinements": []},
+      "damage": {"initial_cracks": [{"start": [0.4, 0.0], "end": [0.6, 0.0]}]}},
+     0.1, 1.0, 2),                               # the upper half
+])
+def test_griffith_crack_in_a_half_or_quarter_plate(patch, half_length, width, copies):
+    crack = griffith_crack(from_dict(merged(griffith_table(), patch)))
+    assert crack.half_length == pytest.approx(half_length, rel=1e-12)
+    assert (crack.plate_width, crack.copies) == (width, copies)
+    assert crack.modelled(0.4) == 0.4 / copies
+
+
 @pytest.mark.parametrize("patch, fragments", [
+    ({"damage": {"initial_cracks": [{"start": [0.0, 0.0], "end": [0.4, 0.0]}]}},
+     ["a/W = 0.4 is not allowed"]),               # a/W of the whole plate, 2 x 0.5 wide
     ({"damage": {"initial_cracks": []}}, ["damage.initial_cracks has 0 cracks",
                                           "needs exactly one"]),
-    ({"damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.55]}]}},
+    ({"damage": {"initial_cracks": [{"start": [0.0, 0.0], "end": [0.2, 0.05]}]}},
      ["the crack must be horizontal"]),
-    ({"damage": {"initial_cracks": [{"start": [0.3, 0.5], "end": [0.6, 0.5]}]}},
-     ["it must be centred at x = 0.5"]),
-    ({"damage": {"initial_cracks": [{"start": [0.1, 0.5], "end": [0.9, 0.5]}]}},
+    (merged(WHOLE, {"damage": {"initial_cracks": [{"start": [0.3, 0.5], "end": [0.6, 0.5]}]}}),
+     ["it must be centred at x = 0.5", "or start at x = 0"]),
+    (merged(WHOLE, {"damage": {"initial_cracks": [{"start": [0.1, 0.5], "end": [0.9, 0.5]}]}}),
      ["a/W = 0.4 is not allowed", "must be < 0.35"]),
     ({"boundary": {"top": {"normal_stress_rate": 0.0}}}, ["needs one rising load"]),
     ({"damage": {"crack_pressure_rate": 1e5}},
