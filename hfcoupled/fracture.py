@@ -247,7 +247,6 @@ class LubricationMesh:
         size = np.int64(imap.size_global)
         facets = np.flatnonzero(np.isin(pairs[:, 0] * size + pairs[:, 1],
                                         wanted[:, 0] * size + wanted[:, 1])).astype(np.int32)
-        self.parent_facets = facets
         self.mesh, self.cell_map, self.vertex_map, _ = dmesh.create_submesh(msh, fdim, facets)
         self.space = fem.functionspace(self.mesh, ("Lagrange", 1))
         sub_imap = self.space.dofmap.index_map
@@ -299,6 +298,16 @@ class LubricationMesh:
         glob = imap.local_to_global(np.arange(imap.size_local + imap.num_ghosts,
                                               dtype=np.int32)).astype(np.int64)
         return np.concatenate(self.comm.allgather(glob[local])).reshape(-1, 2)
+
+    def _gathered_parent_facets(self) -> np.ndarray:
+        """Global bulk-facet index of every Γ_h edge, on every rank, in the order of
+        :meth:`_gathered_edges` (owned cells of the submesh, rank by rank)."""
+        owned = self.mesh.topology.index_map(1).size_local
+        facets = self.cell_map.sub_topology_to_topology(np.arange(owned, dtype=np.int32),
+                                                        False)
+        glob = self.damage_space.mesh.topology.index_map(1).local_to_global(
+            np.asarray(facets, dtype=np.int32)).astype(np.int64)
+        return np.concatenate(self.comm.allgather(glob))
 
     def _attribution(self, reach: float) -> PETSc.Mat:
         """P (bulk P1 × Γ dofs): a bulk vertex within ``reach`` of Γ_h, projected onto its
@@ -433,14 +442,12 @@ class LubricationMesh:
 
     def geometry(self) -> dict:
         """Γ_h as plain lists, the same on every rank: vertices (m), edges (index pairs into
-        them) and the global indices of the parent facets (edges of the bulk mesh)."""
+        them) and, for each edge, the global index of its parent facet (an edge of the bulk
+        mesh; the numbering depends on the partition)."""
         position = {dof: k for k, dof in enumerate(self.all_dofs.tolist())}
-        facets = self.damage_space.mesh.topology.index_map(1).local_to_global(
-            self.parent_facets)
         return {"vertices": self.all_points.tolist(),
                 "edges": [[position[a], position[b]] for a, b in self.edges.tolist()],
-                "parent_facets": sorted(np.concatenate(
-                    self.comm.allgather(np.asarray(facets, dtype=np.int64))).tolist())}
+                "parent_facets": self._gathered_parent_facets().tolist()}
 
     def gathered(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(points, values) of all Γ dofs on every rank, ordered along global dof numbers."""
