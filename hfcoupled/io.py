@@ -14,6 +14,12 @@ Layout of NAME::
     fields/*.bp          VTX (ADIOS2) files for ParaView: u (P2), p_m (P1), d (P1);
                          properties.bp: heterogeneous properties and ℓ (DG0, t = 0)
     profiles/NAME.csv    line profiles: time,x,y,<fields>
+    fracture/NNNN.json   fluid-driven fractures, at every field output: Γ_h (vertices in m,
+                         edges, parent facets), fracture pressure (Pa) and aperture (m);
+                         fracture/index.json lists the files and their times
+    fracture/NNNN.vtu    the same Γ_h as VTK line cells for ParaView (point data: fracture
+                         pressure, aperture; cell data: parent facet)
+    fracture.pvd         ParaView collection of fracture/*.vtu with their times (s)
     *.png                plots
 """
 
@@ -43,6 +49,19 @@ def atomic_write(path: Path, data: str | bytes) -> None:
     with open(tmp, mode) as handle:
         handle.write(data)
         handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(tmp, path)
+
+
+def atomic_write_vtu(path: Path, mesh) -> None:
+    """Write a meshio mesh as VTU, whole or not at all (meshio writes VTU only to a named
+    file, not to a buffer: temporary file in the same folder, fsync, rename)."""
+    import meshio
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    meshio.write(tmp, mesh, file_format="vtu")
+    with open(tmp, "rb") as handle:
         os.fsync(handle.fileno())
     os.replace(tmp, path)
 
@@ -87,6 +106,11 @@ class OutputDirectory:
 
     def write_json(self, relative: str, data: dict) -> None:
         self.write_text(relative, json.dumps(_jsonable(data), indent=2, allow_nan=False) + "\n")
+
+    def write_vtu(self, relative: str, mesh) -> None:
+        """Write a meshio mesh as VTU (rank 0: the mesh must already be the whole one)."""
+        if self.comm.rank == 0:
+            atomic_write_vtu(self.staging / relative, mesh)
 
     def save_figure(self, figure, relative: str) -> None:
         """Save a matplotlib figure as PNG (rank 0) and close it."""

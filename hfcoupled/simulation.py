@@ -530,9 +530,15 @@ class _FieldWriter:
 
 
 class _FractureWriter:
-    """fracture/NNNN.json at every field output: t (s), Γ_h (vertices in m, edges, parent
-    facets of the bulk mesh), the fracture pressure (Pa) and the aperture (m) at its
-    vertices; fracture/index.json lists the files and their times."""
+    """At every field output, Γ_h at time t (s): fracture/NNNN.json (vertices in m, edges, the
+    parent facet of each edge in the bulk mesh, the fracture pressure in Pa and the aperture in
+    m at the vertices) and the same as fracture/NNNN.vtu for ParaView (line cells; point data:
+    the values at the vertices; cell data: parent_facet). fracture/index.json lists the JSON
+    files with their times, fracture.pvd the VTU files: Γ_h grows, so a VTX file (one mesh)
+    cannot hold it."""
+
+    #: the keys of fracture_state that are not one value per vertex
+    GEOMETRY = ("vertices", "edges", "parent_facets", "length")
 
     def __init__(self, problem, output):
         self.problem, self.output = problem, output
@@ -542,11 +548,39 @@ class _FractureWriter:
     def write(self, t: float) -> None:
         if not self.active:
             return
-        state = self.problem.fracture_state()
-        name = f"fracture/{len(self.index):04d}.json"
-        self.output.write_json(name, {"time_s": t, **state})
-        self.index.append({"time_s": t, "file": name})
+        state = self.problem.fracture_state()   # gathered: the whole Γ_h on every rank
+        stem = f"fracture/{len(self.index):04d}"
+        self.output.write_json(f"{stem}.json", {"time_s": t, **state})
+        self.output.write_vtu(f"{stem}.vtu", self.mesh(state))
+        self.index.append({"time_s": t, "file": f"{stem}.json"})
         self.output.write_json("fracture/index.json", {"outputs": self.index})
+        self.output.write_text("fracture.pvd", self.collection())
+
+    @classmethod
+    def mesh(cls, state: dict):
+        """Γ_h as a meshio mesh: points (x, y, 0) in m, one line cell per edge."""
+        import meshio
+
+        vertices = np.asarray(state["vertices"], dtype=float).reshape(-1, 2)
+        point_data = {key: np.asarray(value, dtype=float)
+                      for key, value in state.items() if key not in cls.GEOMETRY}
+        wrong = [key for key, value in point_data.items() if value.shape != (len(vertices),)]
+        if wrong:
+            raise ValueError(f"fracture state {wrong}: not one value per vertex of Γ_h "
+                             f"({len(vertices)}); name them in _FractureWriter.GEOMETRY")
+        return meshio.Mesh(
+            np.column_stack([vertices, np.zeros(len(vertices))]),
+            [("line", np.asarray(state["edges"], dtype=np.int64).reshape(-1, 2))],
+            point_data=point_data,
+            cell_data={"parent_facet": [np.asarray(state["parent_facets"], dtype=np.int64)]})
+
+    def collection(self) -> str:
+        """fracture.pvd: every VTU written so far with its time (s)."""
+        datasets = "".join(
+            f'    <DataSet timestep="{float(entry["time_s"])!r}" group="" part="0" '
+            f'file="{entry["file"].removesuffix(".json")}.vtu"/>\n' for entry in self.index)
+        return ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
+                f"  <Collection>\n{datasets}  </Collection>\n</VTKFile>\n")
 
 
 class _Profiles:

@@ -3,16 +3,21 @@
 Coarse plane-strain plates with an initial crack band through a well: the exact Jacobian
 against central differences, the fluid mass balance of a short injection, and the opening of a
 crack held at a fixed pressure (Sneddon) — the coarse versions of benchmarks/sneddon.py and the
-KGD benchmarks.
+KGD benchmarks — and the files a run writes of Γ_h (JSON, VTU, PVD).
 """
 
 import json
 import math
+from pathlib import Path
+from xml.etree import ElementTree
 
+import meshio
 import numpy as np
 import pytest
+from mpi4py import MPI
 
 import hfcoupled
+from dolfinx import mesh as dmesh
 from hfcoupled import analytical, config, simulation
 
 A, ELL, H = 0.1, 0.02, 0.01                 # m: initial half-length, ℓ, h in the band
@@ -146,11 +151,19 @@ def test_pressurised_crack_opens_like_sneddon():
     assert ends[0] < 1.5 * ends[1] and ends[-1] < 1.5 * ends[-2]
 
 
-def test_fracture_geometry_is_written_with_the_fields(shared_tmp_path):
+@pytest.fixture(scope="module")
+def written_run(tmp_path_factory):
+    """A short injection written to disk, with a field output at 1 ms besides t = 0 and the
+    end (3 ms); the same directory on every rank."""
+    comm = MPI.COMM_WORLD
+    base = Path(comm.bcast(str(tmp_path_factory.mktemp("fracture-output")), root=0))
     table = plate(ell=A / 5)
     table["output"] = {"plots": False, "times": [1e-3]}
-    result = hfcoupled.run(config.from_dict(table), output_dir=shared_tmp_path / "out",
-                           quiet=True)
+    return hfcoupled.run(config.from_dict(table), output_dir=base / "out", quiet=True)
+
+
+def test_fracture_geometry_is_written_with_the_fields(written_run):
+    result = written_run
     out = result.output_dir
     index = json.loads((out / "fracture" / "index.json").read_text())
     times = [entry["time_s"] for entry in index["outputs"]]
@@ -162,6 +175,45 @@ def test_fracture_geometry_is_written_with_the_fields(shared_tmp_path):
     lengths = np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)
     assert lengths.sum() == pytest.approx(last["length"], rel=1e-12)
     assert last == {**result.fracture, "time_s": last["time_s"]}
+
+
+@pytest.mark.serial
+def test_fracture_vtu_and_pvd_match_the_json(written_run):
+    """Every fracture/NNNN.vtu holds exactly its JSON's Γ_h (both store float64 losslessly),
+    fracture.pvd lists them all with their times, and each edge's parent_facet is the bulk
+    facet between its two vertices (its midpoint, from the bulk mesh, is the edge's)."""
+    out = written_run.output_dir
+    outputs = json.loads((out / "fracture" / "index.json").read_text())["outputs"]
+    collection = ElementTree.parse(out / "fracture.pvd").getroot()
+    assert collection.get("type") == "Collection"
+    datasets = [(float(d.get("timestep")), d.get("file")) for d in collection.iter("DataSet")]
+    assert datasets == [(entry["time_s"], entry["file"].replace(".json", ".vtu"))
+                        for entry in outputs]
+    for entry, (_, vtu) in zip(outputs, datasets):
+        state = json.loads((out / entry["file"]).read_text())
+        mesh = meshio.read(out / vtu)
+        vertices = np.array(state["vertices"])
+        assert np.array_equal(mesh.points, np.column_stack([vertices, 0 * vertices[:, 0]]))
+        assert [block.type for block in mesh.cells] == ["line"]
+        assert np.array_equal(mesh.cells[0].data, state["edges"])
+        assert sorted(mesh.point_data) == ["aperture", "fracture_pressure"]
+        for name, values in mesh.point_data.items():
+            assert np.array_equal(values, state[name]), name
+        assert list(mesh.cell_data) == ["parent_facet"]
+        assert np.array_equal(mesh.cell_data["parent_facet"][0], state["parent_facets"])
+
+    # the last state's parent facets, located in the bulk mesh by their global numbers
+    bulk = written_run.problem.gamma.damage_space.mesh
+    facet_map = bulk.topology.index_map(1)
+    owned = facet_map.local_to_global(np.arange(facet_map.size_local, dtype=np.int32))
+    mine = np.flatnonzero(np.isin(owned, state["parent_facets"])).astype(np.int32)
+    bulk.topology.create_connectivity(1, 0)
+    found = dict(zip(np.concatenate(MPI.COMM_WORLD.allgather(owned[mine])).tolist(),
+                     np.concatenate(MPI.COMM_WORLD.allgather(
+                         dmesh.compute_midpoints(bulk, 1, mine)[:, :2]))))
+    midpoints = vertices[np.array(state["edges"])].mean(axis=1)
+    facet_midpoints = np.array([found[f] for f in state["parent_facets"]])
+    assert np.allclose(facet_midpoints, midpoints, rtol=0, atol=1e-12)   # 2 m plate: round-off
 
 
 def test_viscous_injection_into_a_closed_crack_keeps_a_smooth_pressure():
