@@ -323,6 +323,14 @@ def _keys() -> list[Key]:
           "Linear solver: MUMPS LU, or GMRES with a fieldsplit preconditioner (GAMG on u with "
           "the rigid-body near-nullspace, ILU/LU on the pressure Schur complement).",
           choices=("mumps", "fieldsplit")),
+        K("solver.fracture_linear", str, "mumps", "-", "mumps | fieldsplit",
+          "Linear solver of the monolithic (u, p_m, p_f) Newton of a fluid-driven fracture "
+          "(fracture.flow = lubrication): MUMPS LU, or GMRES (solver.rtol, "
+          "solver.max_iterations) with a block-triangular Schur fieldsplit preconditioner of "
+          "u and (p_m, p_f): MUMPS LU on the u block and on the Schur complement "
+          "approximation A_pp − A_pu diag(A_uu)⁻¹ A_up (GAMG on u does not converge for a "
+          "cored crack band: hfcoupled/coupling.py).",
+          choices=("mumps", "fieldsplit")),
         K("solver.rtol", float, 1e-10, "-", "0 < value < 1",
           "Relative residual tolerance of the iterative linear solver.", lambda v: 0 < v < 1),
         K("solver.max_iterations", int, 500, "-", ">= 1",

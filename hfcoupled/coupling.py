@@ -53,6 +53,31 @@ FRACTURE_RTOL = 1e-6
 #: the critical-point search all stalled for 50), then backtracking (slow where the cubic law
 #: makes the first full step overshoot, but it decreases ‖R‖ every iteration)
 LINE_SEARCHES = ("basic", "l2", "bt")
+#: PETSc options prefix of the (u, p_m, p_f) SNES
+SNES_PREFIX = "hydraulic_"
+#: ``solver.fracture_linear = "mumps"``: one LU factorisation per Newton iteration
+MUMPS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
+#: ``solver.fracture_linear = "fieldsplit"``: right-preconditioned GMRES (its tolerance,
+#: solver.rtol, then bounds the true residual; not converged in solver.max_iterations, the
+#: SNES stops with a linear-solve failure and the step is cut back) with a block upper-
+#: triangular Schur fieldsplit of u and p = (p_m, p_f). The Schur complement is
+#: preconditioned by A_pp − A_pu diag(A_uu)⁻¹ A_up (selfp): A_pp alone (a11) does not
+#: converge in 500 iterations, its p_f block −G² Δt T all but vanishing for a viscous fluid.
+#: Both blocks are factorised by MUMPS: GAMG (rigid-body near-nullspace, threshold 0.01 to
+#: 0.2, Chebyshev or SOR smoothing, node blocks of 2) took 400–670 CG iterations on A_uu
+#: alone, where a cored crack band (d = 1, a damaged cell in compression keeps its bulk
+#: modulus and loses its shear stiffness) makes it ill-conditioned (48 without the core or
+#: with a residual stiffness of 1e-2), and GAMG on the pressure block took 170–200 outer
+#: iterations; with both LU, 17 (measured on the first Jacobian of the tests' viscous
+#: injection, tests/test_fracture_fieldsplit.py)
+FIELDSPLIT = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_pc_side": "right",
+              "ksp_atol": 0.0, "pc_type": "fieldsplit", "pc_fieldsplit_type": "schur",
+              "pc_fieldsplit_schur_fact_type": "upper",
+              "pc_fieldsplit_schur_precondition": "selfp",
+              "fieldsplit_u_ksp_type": "preonly", "fieldsplit_u_pc_type": "lu",
+              "fieldsplit_u_pc_factor_mat_solver_type": "mumps",
+              "fieldsplit_p_ksp_type": "preonly", "fieldsplit_p_pc_type": "lu",
+              "fieldsplit_p_pc_factor_mat_solver_type": "mumps"}
 
 
 class CrackGrowthExceeded(RuntimeError):
@@ -181,17 +206,22 @@ class HydraulicFracture(Poroelasticity):
     with its exact Jacobian [[J_biot, −G (M_Γ A)ᵀ], [−G (M_Γ A + Δt ∂_w T(w) p A), −G² Δt T(w)]]
     (R_lub in m², the pressure unknown (p_f − p_0)/G with G the shear modulus: the blocks then
     all scale like G, and the (u, p_f) coupling blocks are transposes of each other up to the
-    flow term). The linear solver is MUMPS LU (``solver.fracture_linear``). The t = 0+ load step
-    keeps p_f at its initial value (no fluid has been injected).
+    flow term). The linear solver (``solver.fracture_linear``) is MUMPS LU or GMRES with a
+    Schur fieldsplit of u and (p_m, p_f) (:data:`FIELDSPLIT`). The t = 0+ load step keeps p_f at
+    its initial value (no fluid has been injected).
     """
 
     def __init__(self, domain, rock, sides, *, fluid: Fluid, leakoff: Leakoff,
                  wells: list[Well], min_aperture: float, ridge_threshold: float,
                  reach: float, tip_radius: float, initial_fracture_pressure: float = 0.0,
                  pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),
-                 options_prefix: str = "biot_",
+                 options_prefix: str = "biot_", fracture_linear_solver: str = "mumps",
                  **kwargs):
+        if fracture_linear_solver not in ("mumps", "fieldsplit"):
+            raise ValueError(f"solver.fracture_linear = {fracture_linear_solver!r}: allowed "
+                             f"mumps, fieldsplit")
         super().__init__(domain, rock, sides, options_prefix=options_prefix, **kwargs)
+        self.fracture_linear_solver = fracture_linear_solver
         shares = fem.functionspace(domain.mesh, ("Lagrange", 1))
         self.face_pressure = fem.Function(shares, name="face_pressure")
         # P (p_f − α p_0) ū_c: the pressure times the band's mean displacement (N/m), so
@@ -357,21 +387,42 @@ class HydraulicFracture(Poroelasticity):
         self._F = self._X.duplicate()
         self._J = None
         snes = PETSc.SNES().create(self.comm)
-        prefix = "hydraulic_"
-        snes.setOptionsPrefix(prefix)
+        snes.setOptionsPrefix(SNES_PREFIX)
         opts = PETSc.Options()
+        chosen = dict(MUMPS if self.fracture_linear_solver == "mumps" else FIELDSPLIT)
+        if self.fracture_linear_solver == "fieldsplit":
+            chosen.update(ksp_rtol=self.linear_rtol, ksp_max_it=self.linear_max_iterations)
+        for key in {**MUMPS, **FIELDSPLIT}.keys() - chosen.keys():  # left by an earlier run
+            opts.delValue(f"{SNES_PREFIX}{key}")
         for key, value in {"snes_type": "newtonls", "snes_linesearch_type": "basic",
                            "snes_rtol": max(self.newton_rtol, FRACTURE_RTOL), "snes_atol": 0.0,
                            "snes_stol": 1e-12, "snes_max_it": self.newton_max_iterations,
-                           "ksp_type": "preonly", "pc_type": "lu",
-                           "pc_factor_mat_solver_type": "mumps"}.items():
-            opts[f"{prefix}{key}"] = value
+                           **chosen}.items():
+            opts[f"{SNES_PREFIX}{key}"] = value
         snes.setFunction(self._snes_residual, self._F)
         snes.setFromOptions()
+        if self.fracture_linear_solver == "fieldsplit":
+            self._setup_fieldsplit_is(snes.getKSP().getPC())
         # the cored band's first iterates have large residuals on its broken cells (see
         # Poroelasticity._line_search): no divergence test on ‖R‖
         snes.setDivergenceTolerance(1e300)
         self._snes = snes
+
+    def _setup_fieldsplit_is(self, pc: PETSc.PC) -> None:
+        """The fields of the (u, p_m, p_f) vector ``_X``, in its global numbering.
+
+        ``_X`` is the matrix of :meth:`_assemble_monolithic` (a MatNest converted to AIJ): each
+        rank owns one contiguous block of rows, its owned (u, p_m) dofs of W in their local
+        order, then its owned Γ_h dofs. Its first row is that of the block, not W's.
+        """
+        start = self._X.getOwnershipRange()[0]
+        n_state, n_flow = self._num_owned, self.gamma.num_owned
+        is_u = self._index_set(self._u_dofs, start)
+        pressures = np.concatenate([self._index_set(self._p_dofs, start).getIndices(),
+                                    start + n_state + np.arange(n_flow)])
+        is_p = PETSc.IS().createGeneral(pressures.astype(PETSc.IntType), comm=self.comm)
+        pc.setFieldSplitIS(("u", is_u), ("p", is_p))
+        self._index_sets = (is_u, is_p)
 
     def _unpack(self, X: PETSc.Vec) -> None:
         n_state, n_flow = self._num_owned, self.gamma.num_owned
@@ -475,9 +526,13 @@ class HydraulicFracture(Poroelasticity):
         start.destroy()
         self._unpack(self._X)
         if reason < 0:
+            linear_failure = ""
+            if reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE:
+                linear_failure = (f", the linear solver failed: PETSc KSP reason "
+                                  f"{self._snes.getKSP().getConvergedReason()}")
             raise RuntimeError(f"the (u, p_m, p_f) Newton did not converge (PETSc SNES reason "
                                f"{reason}, residual {self._snes.getFunctionNorm():.3e}, line "
-                               f"searches {', '.join(LINE_SEARCHES)})")
+                               f"searches {', '.join(LINE_SEARCHES)}{linear_failure})")
         return StepReport(max(linear, its), its, its)
 
     # ------------------------------------------------------------- stepping

@@ -168,6 +168,8 @@ class Poroelasticity:
 
         self._build_forms()
         self._build_boundary_conditions()
+        # of the iterative linear solvers (solver.rtol, solver.max_iterations)
+        self.linear_rtol, self.linear_max_iterations = rtol, max_iterations
         self._ksp = self._create_solver(linear_solver, rtol, max_iterations, options_prefix)
         self._matrix_key = None
         self._A = self._P = None
@@ -429,22 +431,23 @@ class Poroelasticity:
 
     def _setup_fieldsplit(self):
         pc = self._ksp.getPC()
-        is_u = self._index_set(self._u_dofs)
-        is_p = self._index_set(self._p_dofs)
-        is_u.compose("nearnullspace", self._rigid_body_modes(is_u))
+        start = self.W.dofmap.index_map.local_range[0]
+        is_u = self._index_set(self._u_dofs, start)
+        is_p = self._index_set(self._p_dofs, start)
+        is_u.compose("nearnullspace", self._rigid_body_modes(is_u, start))
         pc.setFieldSplitIS(("u", is_u), ("p", is_p))
         self._index_sets = (is_u, is_p)
 
-    def _index_set(self, dofs):
-        imap = self.W.dofmap.index_map
-        owned = np.sort(dofs[dofs < imap.size_local])
-        return PETSc.IS().createGeneral((owned + imap.local_range[0]).astype(PETSc.IntType),
-                                        comm=self.comm)
+    def _index_set(self, dofs, start: int) -> PETSc.IS:
+        """The owned ones of the local W dofs ``dofs`` as global rows of a vector whose owned
+        block of this rank starts at row ``start`` with the owned W dofs in local order."""
+        owned = np.sort(dofs[dofs < self.W.dofmap.index_map.size_local])
+        return PETSc.IS().createGeneral((owned + start).astype(PETSc.IntType), comm=self.comm)
 
-    def _rigid_body_modes(self, is_u) -> PETSc.NullSpace:
-        """Translations and the in-plane rotation, on the displacement rows of ``is_u``."""
-        imap = self.W.dofmap.index_map
-        start, n_local = imap.local_range[0], imap.size_local
+    def _rigid_body_modes(self, is_u, start: int) -> PETSc.NullSpace:
+        """Translations and the in-plane rotation, on the displacement rows of ``is_u`` (an
+        :meth:`_index_set` with the same ``start``)."""
+        n_local = self.W.dofmap.index_map.size_local
         coords = np.zeros((n_local, 2))
         component = np.full(n_local, -1)
         for c in range(2):

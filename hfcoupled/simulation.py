@@ -154,6 +154,7 @@ def _build(case: config.Case, comm: MPI.Comm):
             pressure_stabilization=case["fracture.pressure_stabilization"]
             * case["damage.length_scale"] * (1 - rock.poisson_ratio**2) / rock.young_modulus,
             fixed_pressure=case["fracture.flow"] == "pressure",
+            fracture_linear_solver=case["solver.fracture_linear"],
             seeds=[tuple((np.add(a, b) / 2).tolist()) for a, b in cracks], **common)
     else:
         problem = Poroelasticity(domain, rock, sides,

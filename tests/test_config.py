@@ -178,6 +178,8 @@ BAD_VALUES = [
     ({"time": {"scheme": "crank_nicolson"}}, ["time.scheme = 'crank_nicolson'",
                                               "backward_euler, bdf2"]),
     ({"solver": {"linear": "gmres"}}, ["solver.linear = 'gmres'", "mumps, fieldsplit"]),
+    ({"solver": {"fracture_linear": "gamg"}}, ["solver.fracture_linear = 'gamg'",
+                                                "mumps, fieldsplit"]),
     ({"case": {"benchmark": "lame"}}, ["case.benchmark = 'lame'", "none, terzaghi, mandel"]),
     ({"insitu": {"s_hmax_direction": "z"}}, ["insitu.s_hmax_direction = 'z'", "x, y"]),
     ({"boundary": {"left": {"mechanical": "glued"}}},

@@ -1,0 +1,86 @@
+"""solver.fracture_linear = "fieldsplit": GMRES with a Schur fieldsplit for the (u, p_m, p_f)
+Newton of a fluid-driven fracture (hfcoupled.coupling.FIELDSPLIT), against MUMPS LU.
+
+The cases are tests/test_hydraulic.py's: a 0.1 Pa s fluid injected for 4 steps into a crack
+opened by 0.5 MPa (each vertex's volume all but fixed: the p_f block −G² Δt T is tiny), and
+water injected for 3 steps (a faster flow, more Newton iterations per step).
+"""
+
+import numpy as np
+import pytest
+
+import hfcoupled
+from hfcoupled import config, simulation
+from test_hydraulic import plate
+
+
+def viscous():
+    table = plate(fluid__viscosity=0.1)
+    table["time"] = {"end": 4e-4, "dt": 1e-4, "scheme": "backward_euler"}
+    return table
+
+
+def run(table, solver, **settings):
+    table["solver"] = {"fracture_linear": solver, **settings}
+    return hfcoupled.run(config.from_dict(table), quiet=True)
+
+
+def profile(result):
+    """p_f (Pa) and w (m) along Γ_h ordered by x: the gathered order may follow the partition."""
+    state = result.fracture
+    order = np.argsort(np.array(state["vertices"])[:, 0])
+    return (np.array(state["fracture_pressure"])[order], np.array(state["aperture"])[order])
+
+
+@pytest.mark.parametrize("case", [viscous, plate], ids=["viscous", "water"])
+def test_fieldsplit_gives_the_mumps_solution(case):
+    """Both Newtons take the same iterations, and their states agree to 1e-8: each GMRES solve
+    ends at a relative residual of solver.rtol = 1e-10, the Newton updates then differ by
+    about that times the condition of the Jacobian's blocks, and the Newton, contracting, does
+    not amplify it (measured 1e-13 on p_f, 1e-14 on w and the well pressure, on 1 and 2
+    ranks). A wrong index set (a shifted offset on 2 ranks) gives an O(1) difference or no
+    convergence."""
+    reference, result = run(case(), "mumps"), run(case(), "fieldsplit")
+    ts, ref = result.timeseries, reference.timeseries
+    newton = ts.column("newton_iterations")
+    assert np.array_equal(newton, ref.column("newton_iterations"))
+    assert np.array_equal(ts.column("cutbacks"), np.zeros(len(newton)))
+    for name in ("well_pressure_0", "fracture_volume"):
+        assert np.allclose(ts.column(name), ref.column(name), rtol=1e-8, atol=0), name
+    # (injected − stored)/injected: round-off in both (measured 4e-15)
+    assert np.allclose(ts.column("mass_balance_error"), ref.column("mass_balance_error"),
+                       rtol=0, atol=1e-10)
+    for values, expected in zip(profile(result), profile(reference)):
+        assert np.allclose(values, expected, rtol=0, atol=1e-8 * np.abs(expected).max())
+    # the time series reports the Krylov iterations: 15-18 per Newton iteration (measured;
+    # MUMPS: 1), bounded here at 25 so that a preconditioner gone bad shows
+    linear = ts.column("linear_iterations")[1:] / newton[1:]   # step 0: t = 0+, (u, p_m) LU
+    assert np.all(linear > 5) and np.all(linear <= 25)
+    assert np.array_equal(ref.column("linear_iterations"), newton)
+
+
+def test_fieldsplit_index_sets_partition_the_rows_of_the_monolithic_vector(comm):
+    """u and (p_m, p_f) are disjoint and cover the owned rows of the (u, p_m, p_f) vector,
+    whose rows on a rank start after those of the lower ranks' u, p_m and p_f (not at W's)."""
+    table = viscous()
+    table["solver"] = {"fracture_linear": "fieldsplit"}
+    problem, field = simulation.build_problem(config.from_dict(table))
+    hfcoupled.coupling.staggered(problem, field, problem.apply_load, 1e-4, 200)
+    is_u, is_p = problem._index_sets
+    start, end = problem._X.getOwnershipRange()
+    rows = np.sort(np.concatenate([is_u.getIndices(), is_p.getIndices()]))
+    assert np.array_equal(rows, np.arange(start, end))
+    n_flow = problem.gamma.num_owned
+    assert is_p.getSize() == problem.Q.dofmap.index_map.size_global + comm.allreduce(n_flow)
+    assert np.array_equal(is_p.getIndices()[-n_flow:] if n_flow else [],
+                          np.arange(end - n_flow, end))
+
+
+def test_unconverged_linear_solves_fail_the_step_with_the_krylov_reason():
+    """Two GMRES iterations (solver.max_iterations = 2) never reach 1e-10: the SNES stops
+    with a linear-solve failure, the step is cut back, and the error names the KSP reason
+    (−3: iteration limit)."""
+    table = viscous()
+    table["time"] = {"end": 1e-4, "dt": 1e-4, "scheme": "backward_euler"}
+    with pytest.raises(simulation.SimulationError, match="PETSc KSP reason -3"):
+        run(table, "fieldsplit", max_iterations=2)
