@@ -65,9 +65,10 @@ MUMPS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "m
 #: converge in 500 iterations, its p_f block −G² Δt T all but vanishing for a viscous fluid.
 #: Both blocks are factorised by MUMPS: GAMG (rigid-body near-nullspace, threshold 0.01 to
 #: 0.2, Chebyshev or SOR smoothing, node blocks of 2) took 400–670 CG iterations on A_uu
-#: alone, where a cored crack band (d = 1, a damaged cell in compression keeps its bulk
-#: modulus and loses its shear stiffness) makes it ill-conditioned (48 without the core or
-#: with a residual stiffness of 1e-2), and GAMG on the pressure block took 170–200 outer
+#: alone, made ill-conditioned by the cored crack band (d = 1; 48 iterations without the
+#: core or with a residual stiffness of 1e-2; a likely cause, not verified: a broken cell in
+#: compression keeps its bulk modulus and loses its shear stiffness, so its low-energy modes
+#: are shears, not rigid motions), and GAMG on the pressure block took 170–200 outer
 #: iterations; with both LU, 17 (measured on the first Jacobian of the tests' viscous
 #: injection, tests/test_fracture_fieldsplit.py)
 FIELDSPLIT = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_pc_side": "right",
@@ -411,9 +412,10 @@ class HydraulicFracture(Poroelasticity):
     def _setup_fieldsplit_is(self, pc: PETSc.PC) -> None:
         """The fields of the (u, p_m, p_f) vector ``_X``, in its global numbering.
 
-        ``_X`` is the matrix of :meth:`_assemble_monolithic` (a MatNest converted to AIJ): each
-        rank owns one contiguous block of rows, its owned (u, p_m) dofs of W in their local
-        order, then its owned Γ_h dofs. Its first row is that of the block, not W's.
+        ``_X`` is laid out as the rows of :meth:`_assemble_monolithic` (a MatNest converted to
+        AIJ): each rank owns one contiguous block of rows, its owned (u, p_m) dofs of W in
+        their local order, then its owned Γ_h dofs; the block starts after the lower ranks'
+        (u, p_m) and Γ_h rows, not at W's first owned row.
         """
         start = self._X.getOwnershipRange()[0]
         n_state, n_flow = self._num_owned, self.gamma.num_owned
