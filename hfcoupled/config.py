@@ -321,7 +321,7 @@ def _keys() -> list[Key]:
         # --- solver
         K("solver.linear", str, "mumps", "-", "mumps | fieldsplit",
           "Linear solver: MUMPS LU, or GMRES with a fieldsplit preconditioner (GAMG on u with "
-          "the rigid-body near-nullspace, ILU/LU on the pressure Schur complement).",
+          "the rigid-body near-nullspace, GAMG on the pressure Schur complement).",
           choices=("mumps", "fieldsplit")),
         K("solver.fracture_linear", str, "mumps", "-", "mumps | fieldsplit",
           "Linear solver of the monolithic (u, p_m, p_f) Newton of a fluid-driven fracture "
@@ -329,7 +329,9 @@ def _keys() -> list[Key]:
           "solver.max_iterations) with a block-triangular Schur fieldsplit preconditioner of "
           "u and (p_m, p_f): MUMPS LU on the u block and on the Schur complement "
           "approximation A_pp − A_pu diag(A_uu)⁻¹ A_up (GAMG on u does not converge for a "
-          "cored crack band: hfcoupled/coupling.py).",
+          "cored crack band: hfcoupled/coupling.py). Slower than mumps, and its GMRES "
+          "iterations grow with the mesh (about 16, 20, 50 per Newton iteration at 17k, 44k, "
+          "140k dofs): a base for an AMG on u, not yet a gain.",
           choices=("mumps", "fieldsplit")),
         K("solver.rtol", float, 1e-10, "-", "0 < value < 1",
           "Relative residual tolerance of the iterative linear solver.", lambda v: 0 < v < 1),
