@@ -284,6 +284,20 @@ def _keys() -> list[Key]:
           "Injection wells: position (m); rate (m²/s: the total rate per unit thickness, both "
           "wings), or a schedule of [time (s), rate (m²/s)] pairs, piecewise constant from "
           "each time (0 before the first). Each well must sit on an initial crack."),
+        # --- natural fractures
+        K("natural_fractures", list, [], "m",
+          "array of tables {points = [[x, y], ...], seed = 'damage' | 'weak', damage, "
+          "toughness_factor}",
+          "Pre-existing flaws as polylines of >= 2 points (m) inside the domain, their segments "
+          "embedded as mesh edges (unstructured meshes). seed = 'damage': initial damage "
+          "d_0 × the optimal profile across the polyline (as damage.initial_cracks, no core), "
+          "kept by irreversibility; damage = d_0 in (0, 1], default 1 (an open flaw; < 1 a "
+          "partly damaged band). seed = 'weak': G_c × toughness_factor (in (0, 1]) in the cells "
+          "within 2 damage.length_scale of the polyline (the AT1 band half-width), times any "
+          "heterogeneous G_c; ℓ is kept, so the band's strength and K_IC are sqrt(factor) times "
+          "the rock's (docs: hfcoupled/natural_fractures.py). A crack pressure "
+          "(damage.crack_pressure) acts on every damaged band, a natural fracture's seeded as "
+          "damage too."),
         # --- heterogeneity
         K("heterogeneity.fields", list, [], "-", "array of names from G_c, T, E",
           "Properties drawn from a Weibull law around their nominal value (mean preserved): "
@@ -565,6 +579,7 @@ def _cross_checks(case: Case) -> list[str]:
                       f"<= min(domain.width, domain.height)")
     errors += _check_profiles(c["output.profiles"], c["domain.width"], c["domain.height"])
     errors += _check_cracks(c["damage.initial_cracks"], c["domain.width"], c["domain.height"])
+    errors += _check_natural_fractures(case)
     errors += _check_refinements(c)
     for side in SIDES:
         name = f"boundary.{side}.normal_stress_rate"
@@ -705,6 +720,72 @@ def _check_cracks(cracks: list, width: float, height: float) -> list[str]:
                    if (e := _point_error(f"{where}.{end}", crack[end], width, height))]
         if crack["start"] == crack["end"]:
             errors.append(f"{where}: start and end are the same point {crack['start']!r}")
+    return errors
+
+
+def _check_natural_fractures(case: "Case") -> list[str]:
+    """natural_fractures: the tables, their points and factors, and what they may be used with."""
+    from .natural_fractures import KEYS, SEEDS
+
+    c, errors = case, []
+    fractures = c["natural_fractures"]
+    width, height = c["domain.width"], c["domain.height"]
+    form = ("{points = [[x, y], ...], seed = 'damage', damage} or {points = [[x, y], ...], "
+            "seed = 'weak', toughness_factor}")
+    for i, fracture in enumerate(fractures):
+        where = f"natural_fractures[{i}]"
+        if not isinstance(fracture, dict) or not {"points", "seed"} <= set(fracture) \
+                or not set(fracture) <= KEYS:
+            errors.append(f"{where} = {fracture!r} is not allowed: must be a table {form}")
+            continue
+        points, seed = fracture["points"], fracture["seed"]
+        if not isinstance(points, list) or len(points) < 2:
+            errors.append(f"{where}.points = {points!r} m is not allowed: must be a list of "
+                          ">= 2 points [x, y]")
+        else:
+            point_errors = [e for j, p in enumerate(points)
+                            if (e := _point_error(f"{where}.points[{j}]", p, width, height))]
+            errors += point_errors
+            if not point_errors:
+                errors += [f"{where}.points[{j + 1}] = {b!r} m is not allowed: the same point "
+                           f"as points[{j}] (a segment of zero length)"
+                           for j, (a, b) in enumerate(zip(points, points[1:])) if a == b]
+        if seed not in SEEDS:
+            errors.append(f"{where}.seed = {seed!r} is not allowed: must be one of "
+                          f"{', '.join(SEEDS)}")
+            continue
+        value_key, other = (("damage", "toughness_factor") if seed == "damage"
+                            else ("toughness_factor", "damage"))
+        if other in fracture:
+            errors.append(f"{where}.{other} = {fracture[other]!r} is not allowed with seed = "
+                          f"{seed!r}: give {value_key}")
+        if seed == "weak" and value_key not in fracture:
+            errors.append(f"{where}: seed = 'weak' needs toughness_factor in (0, 1] (G_c of "
+                          "the band = factor × G_c)")
+        value = fracture.get(value_key, 1.0)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value <= 1:
+            errors.append(f"{where}.{value_key} = {value!r} is not allowed: must be a number "
+                          "in (0, 1]")
+    if not fractures:
+        return errors
+    if c["damage.model"] == "none":
+        errors.append("natural_fractures is not allowed with damage.model = 'none': they are "
+                      "seeded in the damage field or its G_c")
+    if c["case.benchmark"] != "none":
+        errors.append(f"natural_fractures is not allowed with case.benchmark = "
+                      f"{c['case.benchmark']!r}: the analytical solution has no natural "
+                      "fracture")
+    seeds = {f.get("seed") for f in fractures if isinstance(f, dict)}
+    if ("damage" in seeds and c["heterogeneity.fields"]
+            and "damage.length_scale" not in case.explicit):
+        errors.append("natural_fractures seeded as damage with heterogeneity.fields needs "
+                      "damage.length_scale (the damage profile is drawn with one ℓ; without it "
+                      "ℓ varies per cell)")
+    if "damage" in seeds and c["fracture.flow"] != "none":
+        errors.append(f"natural_fractures seeded as damage are not allowed with fracture.flow "
+                      f"= {c['fracture.flow']!r} yet: a damaged natural fracture would join "
+                      "the lubrication mesh when the fracture reaches it, which is not tested; "
+                      "seed it as 'weak'")
     return errors
 
 

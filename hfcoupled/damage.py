@@ -42,6 +42,8 @@ from petsc4py import PETSc
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 
+from .natural_fractures import distance_to_segments
+
 MODELS = ("AT1", "AT2")
 SPLITS = ("volumetric_deviatoric", "spectral")
 NORMALISATION = {"AT1": 8.0 / 3.0, "AT2": 2.0}  # c_w = 4 ∫_0^1 sqrt(w(s)) ds
@@ -203,28 +205,28 @@ class DamageField:
             raise RuntimeError(f"damage solver diverged (PETSc SNES reason {reason})")
         return self.problem.solver.getIterationNumber()
 
-    def add_cracks(self, segments, core: float = 0.0) -> None:
+    def add_cracks(self, segments, core: float = 0.0, amplitude: float = 1.0) -> None:
         """Damage straight cracks [(start, end), …] (m) with the optimal profile across them.
 
         The 1D optimal profile of the functional: AT1 d = (1 − ρ/(2ℓ))² for ρ < 2ℓ, AT2
-        d = exp(−ρ/ℓ), with ρ = max(r − core, 0), r the distance to the segment: d = 1 within
-        ``core`` (m) of it. It becomes the irreversibility bound too.
+        d = exp(−ρ/ℓ), with ρ = max(r − core, 0), r the distance to the nearest segment: d = 1
+        within ``core`` (m) of it. Multiplied by ``amplitude`` (d_0 in (0, 1]: a partly damaged
+        band), and the larger of it and the damage already there is kept. It becomes the
+        irreversibility bound too.
         """
         if not segments:
             return
         ell = self.model.length_scale
         if not isinstance(ell, (int, float)):
-            raise ValueError("damage.initial_cracks needs a uniform damage.length_scale")
+            raise ValueError("initial damage (damage.initial_cracks, natural_fractures seeded as "
+                             "damage) needs a uniform damage.length_scale")
         x = self.space.tabulate_dof_coordinates()[:, :2]
-        for start, end in segments:
-            a, b = np.asarray(start, float), np.asarray(end, float)
-            t = np.clip((x - a) @ (b - a) / np.dot(b - a, b - a), 0.0, 1.0)
-            r = np.maximum(np.linalg.norm(x - (a + t[:, None] * (b - a)), axis=1) - core, 0.0)
-            if self.model.model == "AT1":
-                profile = np.where(r < 2 * ell, (1 - r / (2 * ell)) ** 2, 0.0)
-            else:
-                profile = np.exp(-r / ell)
-            self.d.x.array[:] = np.maximum(self.d.x.array, profile)
+        r = np.maximum(distance_to_segments(x, segments) - core, 0.0)
+        if self.model.model == "AT1":
+            profile = np.where(r < 2 * ell, (1 - r / (2 * ell)) ** 2, 0.0)
+        else:
+            profile = np.exp(-r / ell)
+        self.d.x.array[:] = np.maximum(self.d.x.array, amplitude * profile)
         self.commit()
 
     def commit(self) -> None:

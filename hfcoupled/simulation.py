@@ -19,7 +19,7 @@ from mpi4py import MPI
 from dolfinx import fem
 
 from . import __version__, config, coupling, damage, heterogeneity, meshing, verification
-from . import nonlocal_damage
+from . import natural_fractures, nonlocal_damage
 from .lubrication import Fluid, Leakoff
 from .wells import Well
 from .io import OutputDirectory, Table
@@ -80,22 +80,25 @@ def property_multipliers(case: config.Case, mesh) -> dict:
         if name in case["heterogeneity.fields"]}
 
 
-def damage_properties(case: config.Case, multipliers: dict):
+def damage_properties(case: config.Case, multipliers: dict, weak_bands=None):
     """G_c (J/m²) and ℓ (m) of the damage energy: numbers, or DG0 fields when heterogeneous.
 
     Heterogeneous G_c, T or E keep the strength relation cell by cell: ℓ ∝ G_c E / T², i.e.
     ℓ = ℓ_0 λ_Gc λ_E / λ_T², with ℓ_0 = damage.length_scale, unless ℓ was given explicitly
-    (then the AT1 strength sqrt(3 G_c E'/(8 ℓ)) varies as sqrt(λ_Gc λ_E)).
+    (then the AT1 strength sqrt(3 G_c E'/(8 ℓ)) varies as sqrt(λ_Gc λ_E)). ``weak_bands``
+    (DG0, :func:`hfcoupled.natural_fractures.toughness_multiplier`, or None) multiplies G_c
+    only: ℓ stays, so the weak bands' strength is sqrt(factor) times the rock's.
     """
     gc, ell = case["rock.critical_energy_release_rate"], case["damage.length_scale"]
-    if not multipliers:
+    if not multipliers and weak_bands is None:
         return gc, ell
-    space = next(iter(multipliers.values())).function_space
+    space = next(iter(multipliers.values())).function_space if multipliers else \
+        weak_bands.function_space
     lam = {name: multipliers[name].x.array if name in multipliers else 1.0
            for name in config.HETEROGENEOUS_FIELDS}
     gc_field = fem.Function(space, name="critical_energy_release_rate")
-    gc_field.x.array[:] = gc * lam["G_c"]
-    if "damage.length_scale" in case.explicit:
+    gc_field.x.array[:] = gc * lam["G_c"] * (1.0 if weak_bands is None else weak_bands.x.array)
+    if "damage.length_scale" in case.explicit or not multipliers:
         return gc_field, ell
     ell_field = fem.Function(space, name="length_scale")
     ell_field.x.array[:] = ell * lam["G_c"] * lam["E"] / lam["T"] ** 2
@@ -104,20 +107,25 @@ def damage_properties(case: config.Case, multipliers: dict):
 
 def build_problem(case: config.Case, comm: MPI.Comm = MPI.COMM_WORLD):
     """The Biot problem of a case and, with damage, its damage field (else None)."""
-    problem, field, _ = _build(case, comm)
+    problem, field, _, _ = _build(case, comm)
     return problem, field
 
 
 def _build(case: config.Case, comm: MPI.Comm):
-    """:func:`build_problem` and the property multipliers (:func:`property_multipliers`)."""
+    """:func:`build_problem`, the property multipliers (:func:`property_multipliers`) and the
+    weak bands' G_c factor (:func:`hfcoupled.natural_fractures.toughness_multiplier`)."""
     refinements = tuple(meshing.Refinement(tuple(r["start"]), tuple(r["end"]),
                                            r["mesh_size"], r["width"])
                         for r in case["domain.refinements"])
     cracks = [(tuple(c["start"]), tuple(c["end"])) for c in case["damage.initial_cracks"]]
+    flaws = natural_fractures.from_case(case)
+    embedded = cracks + [segment for flaw in flaws for segment in flaw.segments]
     domain = meshing.rectangle(comm, case["domain.width"], case["domain.height"],
                                case["domain.mesh_size"], case["domain.structured"], refinements,
-                               () if case["domain.structured"] else tuple(cracks))
+                               () if case["domain.structured"] else tuple(embedded))
     multipliers = property_multipliers(case, domain.mesh)
+    weak_bands = natural_fractures.toughness_multiplier(
+        domain.mesh, flaws, natural_fractures.band_half_width(case["damage.length_scale"]))
     r = case.rock
     rock = BiotRock(r.young_modulus, r.poisson_ratio, r.biot_coefficient, r.biot_modulus,
                     r.permeability, case["fluid.viscosity"])
@@ -126,7 +134,7 @@ def _build(case: config.Case, comm: MPI.Comm):
         "displacement_rate", "hydraulic", "pressure")}) for side in config.SIDES}
     model = None
     if case["damage.model"] != "none":
-        gc, ell = damage_properties(case, multipliers)
+        gc, ell = damage_properties(case, multipliers, weak_bands)
         model = damage.DamageModel(
             model=case["damage.functional"], energy_release_rate=gc, length_scale=ell,
             residual_stiffness=case["damage.residual_stiffness"], split=case["damage.split"],
@@ -164,7 +172,10 @@ def _build(case: config.Case, comm: MPI.Comm):
         field.setup(model, problem.driving_energy(), case["damage.linear_solver"],
                     load_energy=problem.damage_load_energy())
         field.add_cracks(cracks, case["damage.initial_crack_core"])
-    return problem, field, multipliers
+        for flaw in flaws:
+            if flaw.seed == "damage":
+                field.add_cracks(flaw.segments, 0.0, flaw.damage)
+    return problem, field, multipliers, weak_bands
 
 
 def fluid(case: config.Case) -> Fluid:
@@ -189,12 +200,12 @@ def run(case: config.Case | str | Path, output_dir: str | Path | None = None,
     if not isinstance(case, config.Case):
         case = config.load(case)
     started = _time.perf_counter()
-    problem, field, multipliers = _build(case, comm)
+    problem, field, multipliers, weak_bands = _build(case, comm)
     check = verification.for_case(case, problem, field)  # may raise CaseError: nothing written yet
     output = OutputDirectory(output_dir, comm, overwrite) if output_dir is not None else None
     try:
-        result = _time_loop(case, problem, field, multipliers, check, output, quiet,
-                            started)
+        result = _time_loop(case, problem, field, multipliers, weak_bands, check, output,
+                            quiet, started)
     except BaseException as error:
         if output is not None:
             output.fail(f"{type(error).__name__}: {error}")
@@ -204,7 +215,8 @@ def run(case: config.Case | str | Path, output_dir: str | Path | None = None,
     return result
 
 
-def _time_loop(case, problem, field, multipliers, check, output, quiet, started) -> Result:
+def _time_loop(case, problem, field, multipliers, weak_bands, check, output, quiet,
+               started) -> Result:
     comm = problem.comm
     say = (lambda text: None) if quiet or comm.rank != 0 else (
         lambda text: print(text, flush=True))
@@ -236,7 +248,7 @@ def _time_loop(case, problem, field, multipliers, check, output, quiet, started)
     table = Table(columns)
     fields = _FieldWriter(problem, field, output)
     fracture_files = _FractureWriter(problem, output)
-    _write_properties(case, field, multipliers, output)
+    _write_properties(case, field, multipliers, weak_bands, output)
     profiles = _Profiles(case, problem, output)
     if output is not None:
         output.write_text("case.toml", case.to_toml())
@@ -395,6 +407,10 @@ def _time_loop(case, problem, field, multipliers, check, output, quiet, started)
         summary["heterogeneity"] = _heterogeneity_summary(case, multipliers)
     if field is not None:
         summary["damage"] = _damage_summary(case, field, table)
+    if case["natural_fractures"]:
+        summary["natural_fractures"] = natural_fractures.summary(
+            natural_fractures.from_case(case),
+            natural_fractures.band_half_width(case["damage.length_scale"]), weak_bands)
     if hydraulic:
         errors = np.abs(table.column("mass_balance_error"))
         summary["fracture"] = {
@@ -465,20 +481,24 @@ def _heterogeneity_summary(case, multipliers) -> dict:
                 for name in case["heterogeneity.fields"]}}
 
 
-def _write_properties(case, field, multipliers, output) -> None:
+def _write_properties(case, field, multipliers, weak_bands, output) -> None:
     """fields/properties.bp (DG0, written once at t = 0): each heterogeneous property in SI
-    units (young_modulus Pa, tensile_strength Pa, critical_energy_release_rate J/m²) and ℓ (m)
-    when it varies per cell."""
-    if output is None or not multipliers:
+    units (young_modulus Pa, tensile_strength Pa, critical_energy_release_rate J/m², the last
+    with the natural fractures' weak bands) and ℓ (m) when it varies per cell."""
+    if output is None or not (multipliers or weak_bands):
         return
     from dolfinx.io import VTXWriter
 
     written = []
     for name, multiplier in multipliers.items():
+        if name == "G_c" and weak_bands is not None:
+            continue  # the field in use, below
         key, label, _ = PROPERTIES[name]
         values = fem.Function(multiplier.function_space, name=label)
         values.x.array[:] = case[key] * multiplier.x.array
         written.append(values)
+    if weak_bands is not None:
+        written.append(field.model.energy_release_rate)
     if field is not None and isinstance(field.model.length_scale, fem.Function):
         written.append(field.model.length_scale)
     comm = written[0].function_space.mesh.comm

@@ -230,7 +230,7 @@ def test_message_names_the_case_file(tmp_path):
     ({"reservoir": {"length": 1.0}},
      ["reservoir.length is not a known key",
       "known sections: boundary, case, damage, domain, fluid, fracture, heterogeneity, "
-      "insitu, leakoff, output, rock, solver, time, wells"]),
+      "insitu, leakoff, natural_fractures, output, rock, solver, time, wells"]),
     ({"verbose": True}, ["verbose is not a known key", "known sections:"]),
     ({"rock": 5}, ["rock = 5 is not allowed", "[rock] is a table of keys"]),
     ({"boundary": {"top": "fixed"}},
@@ -840,3 +840,82 @@ def test_kgd_benchmark_preconditions(patch, fragments):
     message = error_of(merged(HYDRAULIC, {"case": {"benchmark": "kgd"}}, patch))
     for fragment in fragments:
         assert fragment in message
+
+
+# ---------------------------------------------------------------------------
+# natural fractures
+# ---------------------------------------------------------------------------
+
+LOCAL_DAMAGE = {"damage": {"model": "local"}}
+FLAW = {"points": [[0.2, 0.2], [0.5, 0.4], [0.8, 0.4]], "seed": "damage"}
+
+
+def test_natural_fractures_resolve_as_given():
+    weak = {"points": [[0.1, 0.9], [0.9, 0.9]], "seed": "weak", "toughness_factor": 0.3}
+    case = from_dict(merged(MINIMAL, LOCAL_DAMAGE, {"natural_fractures": [FLAW, weak]}))
+    assert case["natural_fractures"] == [FLAW, weak]
+    assert "damage" not in case["natural_fractures"][0]  # d_0 defaults to 1 where it is used
+
+
+@pytest.mark.parametrize("flaw, fragments", [
+    (5, ["natural_fractures[1] = 5 is not allowed", "must be a table {points = [[x, y], ...]"]),
+    ({"points": [[0.1, 0.1], [0.2, 0.2]]}, ["natural_fractures[1] = {'points'",
+                                             "seed = 'damage', damage}"]),
+    ({**FLAW, "width": 0.1}, ["natural_fractures[1] = {", "must be a table"]),
+    ({**FLAW, "points": [[0.1, 0.1]]},
+     ["natural_fractures[1].points = [[0.1, 0.1]] m is not allowed", ">= 2 points"]),
+    ({**FLAW, "points": "a line"}, ["natural_fractures[1].points = 'a line' m"]),
+    ({**FLAW, "points": [[0.1, 0.1], [1.2, 0.5]]},
+     ["natural_fractures[1].points[1] = [1.2, 0.5] m is not allowed", "[0, 1.0] x [0, 1.0]"]),
+    ({**FLAW, "points": [[0.1, 0.1], [0.3, "y"]]}, ["natural_fractures[1].points[1] = [0.3, 'y']"]),
+    ({**FLAW, "points": [[0.1, 0.1], [0.3, 0.3], [0.3, 0.3]]},
+     ["natural_fractures[1].points[2] = [0.3, 0.3] m is not allowed", "segment of zero length"]),
+    ({**FLAW, "seed": "fault"},
+     ["natural_fractures[1].seed = 'fault' is not allowed", "one of damage, weak"]),
+    ({**FLAW, "damage": 0.0}, ["natural_fractures[1].damage = 0.0 is not allowed", "(0, 1]"]),
+    ({**FLAW, "damage": 1.5}, ["natural_fractures[1].damage = 1.5 is not allowed", "(0, 1]"]),
+    ({**FLAW, "damage": True}, ["natural_fractures[1].damage = True is not allowed"]),
+    ({**FLAW, "toughness_factor": 0.5},
+     ["natural_fractures[1].toughness_factor = 0.5 is not allowed with seed = 'damage'",
+      "give damage"]),
+    ({**FLAW, "seed": "weak"}, ["natural_fractures[1]: seed = 'weak' needs toughness_factor",
+                                "(0, 1]"]),
+    ({**FLAW, "seed": "weak", "toughness_factor": -0.2},
+     ["natural_fractures[1].toughness_factor = -0.2 is not allowed", "(0, 1]"]),
+    ({**FLAW, "seed": "weak", "toughness_factor": 0.5, "damage": 0.5},
+     ["natural_fractures[1].damage = 0.5 is not allowed with seed = 'weak'"]),
+])
+def test_bad_natural_fracture_tables(flaw, fragments):
+    # the bad table second: the message must point at it, not at the good first one
+    message = error_of(merged(MINIMAL, LOCAL_DAMAGE, {"natural_fractures": [FLAW, flaw]}))
+    for fragment in fragments:
+        assert fragment in message
+    assert "natural_fractures[0]" not in message
+
+
+@pytest.mark.parametrize("patch, fragments", [
+    ({"damage": {"model": "none"}},
+     ["natural_fractures is not allowed with damage.model = 'none'"]),
+    ({"heterogeneity": {"fields": ["G_c"]}},
+     ["natural_fractures seeded as damage with heterogeneity.fields needs damage.length_scale"]),
+    ({"fracture": {"flow": "lubrication"},
+      "damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.5]}]},
+      "wells": [{"position": [0.5, 0.5], "rate": 1e-4}]},
+     ["natural_fractures seeded as damage are not allowed with fracture.flow = 'lubrication'",
+      "seed it as 'weak'"]),
+])
+def test_natural_fracture_cross_checks(patch, fragments):
+    message = error_of(merged(MINIMAL, LOCAL_DAMAGE, {"natural_fractures": [FLAW]}, patch))
+    for fragment in fragments:
+        assert fragment in message
+
+
+def test_weak_natural_fractures_go_with_heterogeneity_and_fracture_flow():
+    """A weak band is a G_c factor only: no single-ℓ profile to draw, no damage for Γ_h."""
+    weak = {**FLAW, "seed": "weak", "toughness_factor": 0.5}
+    from_dict(merged(MINIMAL, LOCAL_DAMAGE, {"natural_fractures": [weak],
+                                        "heterogeneity": {"fields": ["G_c", "T"]}}))
+    from_dict(merged(MINIMAL, LOCAL_DAMAGE, {
+        "natural_fractures": [weak], "fracture": {"flow": "lubrication"},
+        "damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.5]}]},
+        "wells": [{"position": [0.5, 0.5], "rate": 1e-4}]}))
