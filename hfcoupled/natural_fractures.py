@@ -117,10 +117,10 @@ def summary(fractures: list[NaturalFracture], half_width: float,
     """What was seeded, for summary.json: count and total length (m) per seed, the weak band's
     half-width (m) and the area (m²) of its cells."""
     result = {"count": len(fractures),
-              "total_length_m": sum(f.length for f in fractures)}
+              "total_length_m": sum((f.length for f in fractures), 0.0)}
     for seed in SEEDS:
         chosen = [f for f in fractures if f.seed == seed]
-        result[seed] = {"count": len(chosen), "length_m": sum(f.length for f in chosen)}
+        result[seed] = {"count": len(chosen), "length_m": sum((f.length for f in chosen), 0.0)}
     result["damage"]["initial_damage"] = [f.damage for f in fractures if f.seed == "damage"]
     result["weak"]["toughness_factor"] = [f.toughness_factor for f in fractures
                                           if f.seed == "weak"]

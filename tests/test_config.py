@@ -919,3 +919,11 @@ def test_weak_natural_fractures_go_with_heterogeneity_and_fracture_flow():
         "natural_fractures": [weak], "fracture": {"flow": "lubrication"},
         "damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.5]}]},
         "wells": [{"position": [0.5, 0.5], "rate": 1e-4}]}))
+
+
+def test_natural_fracture_demo_crosses_the_crack_path_beyond_its_tip():
+    case = load(DEMOS / "natural_fracture.toml")
+    (flaw,), (crack,) = case["natural_fractures"], case["damage.initial_cracks"]
+    (x0, y0), (x1, y1) = flaw["points"]
+    assert flaw["seed"] == "weak" and x0 == x1 and y0 == crack["start"][1] == 0.0
+    assert x0 - crack["end"][0] > 2 * case["damage.length_scale"]  # not in the tip's band
