@@ -7,6 +7,8 @@ h = ℓ/4 within 3ℓ of the polyline. They are sampled (PointSampler) on lines 
 segments, far (> 2ℓ) from the corner and the crack, so that one segment sets the value there.
 """
 
+import json
+
 import numpy as np
 import pytest
 from mpi4py import MPI
@@ -118,7 +120,7 @@ WIDTH, HEIGHT = 0.2, 0.02
 
 
 @pytest.mark.serial
-def test_bar_breaks_in_its_weak_band_at_sqrt_factor_times_the_strength():
+def test_bar_breaks_in_its_weak_band_at_sqrt_factor_times_the_strength(shared_tmp_path):
     factor = 0.25
     expected = np.sqrt(factor) * T
     onset = expected * WIDTH / damage.plane_strain_modulus(E, NU)  # m, end of the elastic stage
@@ -134,8 +136,10 @@ def test_bar_breaks_in_its_weak_band_at_sqrt_factor_times_the_strength():
         "time": {"end": end, "dt": end / 40},
         "boundary": {"left": {"mechanical": "roller"}, "bottom": {"mechanical": "roller"},
                      "right": {"mechanical": "displacement", "displacement_rate": rate}},
-    }), quiet=True)
+    }), output_dir=shared_tmp_path / "bar", quiet=True)
     summary = result.summary
+    assert json.loads((shared_tmp_path / "bar" / "summary.json").read_text()) == summary
+    assert (shared_tmp_path / "bar" / "fields" / "properties.bp").is_dir()  # the band's G_c
     ell = summary["damage"]["length_scale_m"]
     peak = summary["damage"]["peak_force_right_N_per_m"] / HEIGHT
     # the peak is the last elastic step below the onset: within one load increment, 3 %
