@@ -485,7 +485,7 @@ def _write_properties(case, field, multipliers, weak_bands, output) -> None:
     """fields/properties.bp (DG0, written once at t = 0): each heterogeneous property in SI
     units (young_modulus Pa, tensile_strength Pa, critical_energy_release_rate J/m², the last
     with the natural fractures' weak bands) and ℓ (m) when it varies per cell."""
-    if output is None or not (multipliers or weak_bands):
+    if output is None or (not multipliers and weak_bands is None):
         return
     from dolfinx.io import VTXWriter
 
