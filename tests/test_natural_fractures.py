@@ -155,3 +155,37 @@ def test_bar_breaks_in_its_weak_band_at_sqrt_factor_times_the_strength(shared_tm
     # the band's cells: those with midpoints within 2ℓ, i.e. 4ℓ × H up to a cell (h = 4 mm)
     # on each side
     assert seeded["weak"]["band_area_m2"] == pytest.approx(4 * ell * HEIGHT, abs=0.004 * HEIGHT)
+
+
+@pytest.mark.serial
+def test_weak_band_goes_with_fluid_flow_in_the_fracture():
+    """A short injection into a crack band (the coarse plate of tests/test_hydraulic.py) with a
+    weak natural fracture across its path: the run keeps its fluid mass, and the band is in
+    the G_c the damage sees. (Whether the fracture then enters the band is for a study.)"""
+    a, ell, c = 0.1, 0.02, 1.0  # m: crack half-length, ℓ, plate centre
+    flaw = {"points": [[c + a + 3 * ell, c - 0.2], [c + a + 3 * ell, c + 0.2]], "seed": "weak",
+            "toughness_factor": 0.2}
+    result = hfcoupled.run(config.from_dict({
+        "domain": {"width": 2 * c, "height": 2 * c, "mesh_size": c / 4,
+                   "refinements": [{"start": [c - 2 * a, c], "end": [c + 2 * a, c],
+                                    "mesh_size": ell / 2, "width": 3 * ell}]},
+        "rock": {"young_modulus": 19.2e9, "poisson_ratio": 0.2, "biot_coefficient": 0.0,
+                 "fracture_toughness": 0.52e6, "permeability": 1e-20},
+        "damage": {"model": "local", "length_scale": ell,
+                   "initial_cracks": [{"start": [c - a, c], "end": [c + a, c]}]},
+        "natural_fractures": [flaw],
+        "fracture": {"flow": "lubrication", "initial_pressure": 0.5e6},
+        "wells": [{"position": [c, c], "rate": 1e-4}],
+        "time": {"end": 3e-3, "dt": 1e-3, "scheme": "backward_euler"},
+        "boundary": {"left": {"mechanical": "roller"}, "bottom": {"mechanical": "roller"}},
+    }), quiet=True)
+    assert np.abs(result.timeseries.column("mass_balance_error")).max() < 1e-3  # issue #4
+    gc_rock = result.case["rock.critical_energy_release_rate"]
+    # 0.03 m off the crack line, where h = ℓ/2: a point 1 mm beyond the polyline lies in a
+    # cell of the band, one 0.1 m = 5ℓ before it in the rock's
+    x_band = c + a + 3 * ell
+    sampler = PointSampler(result.problem.domain.mesh,
+                           [[x_band + 0.001, c + 0.03], [x_band - 0.1, c + 0.03]])
+    gc = sampler(result.problem.damage_model.energy_release_rate)
+    assert gc == pytest.approx([0.2 * gc_rock, gc_rock], rel=1e-12)
+    assert result.summary["natural_fractures"]["weak"]["count"] == 1
