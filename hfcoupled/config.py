@@ -36,6 +36,8 @@ FRACTURE_FLOWS = ("none", "pressure", "lubrication")
 RHEOLOGIES = ("newtonian", "power_law")
 LEAKOFF_MODELS = ("none", "carter")
 WELL_KEYS = {"position", "rate", "schedule"}
+NATURAL_FRACTURE_SEEDS = ("damage", "weak")
+NATURAL_FRACTURE_KEYS = {"points", "seed", "damage", "toughness_factor"}
 
 
 class CaseError(ValueError):
@@ -725,8 +727,6 @@ def _check_cracks(cracks: list, width: float, height: float) -> list[str]:
 
 def _check_natural_fractures(case: "Case") -> list[str]:
     """natural_fractures: the tables, their points and factors, and what they may be used with."""
-    from .natural_fractures import KEYS, SEEDS
-
     c, errors = case, []
     fractures = c["natural_fractures"]
     width, height = c["domain.width"], c["domain.height"]
@@ -735,7 +735,7 @@ def _check_natural_fractures(case: "Case") -> list[str]:
     for i, fracture in enumerate(fractures):
         where = f"natural_fractures[{i}]"
         if not isinstance(fracture, dict) or not {"points", "seed"} <= set(fracture) \
-                or not set(fracture) <= KEYS:
+                or not set(fracture) <= NATURAL_FRACTURE_KEYS:
             errors.append(f"{where} = {fracture!r} is not allowed: must be a table {form}")
             continue
         points, seed = fracture["points"], fracture["seed"]
@@ -750,9 +750,9 @@ def _check_natural_fractures(case: "Case") -> list[str]:
                 errors += [f"{where}.points[{j + 1}] = {b!r} m is not allowed: the same point "
                            f"as points[{j}] (a segment of zero length)"
                            for j, (a, b) in enumerate(zip(points, points[1:])) if a == b]
-        if seed not in SEEDS:
+        if seed not in NATURAL_FRACTURE_SEEDS:
             errors.append(f"{where}.seed = {seed!r} is not allowed: must be one of "
-                          f"{', '.join(SEEDS)}")
+                          f"{', '.join(NATURAL_FRACTURE_SEEDS)}")
             continue
         value_key, other = (("damage", "toughness_factor") if seed == "damage"
                             else ("toughness_factor", "damage"))

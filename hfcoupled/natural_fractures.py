@@ -41,8 +41,7 @@ from mpi4py import MPI
 from dolfinx import fem
 from dolfinx import mesh as dmesh
 
-SEEDS = ("damage", "weak")
-KEYS = {"points", "seed", "damage", "toughness_factor"}
+from .config import NATURAL_FRACTURE_SEEDS
 
 
 @dataclass(frozen=True)
@@ -118,7 +117,7 @@ def summary(fractures: list[NaturalFracture], half_width: float,
     half-width (m) and the area (m²) of its cells."""
     result = {"count": len(fractures),
               "total_length_m": sum((f.length for f in fractures), 0.0)}
-    for seed in SEEDS:
+    for seed in NATURAL_FRACTURE_SEEDS:
         chosen = [f for f in fractures if f.seed == seed]
         result[seed] = {"count": len(chosen), "length_m": sum((f.length for f in chosen), 0.0)}
     result["damage"]["initial_damage"] = [f.damage for f in fractures if f.seed == "damage"]
