@@ -36,10 +36,11 @@ E_PRIME = 1e10 / (1 - 0.2**2)
 GC = 100.0
 PLAIN = math.sqrt(E_PRIME * GC / (math.pi * A))
 #: (model, loading, a/ℓ, h/ℓ): four h/ℓ at a/ℓ = 20 under both loadings, the ℓ/a series at
-#: h/ℓ = 1/2, and the whole plate once.
+#: h/ℓ = 1/2, h/ℓ = 1/4 at a/ℓ = 40 (the trend with h at a smaller ℓ/a), and the whole plate.
 PLAN = ([("quarter", loading, 20, h) for loading in ("tension", "pressure")
          for h in (1.0, 1 / 2, 1 / 3, 1 / 4)]
         + [("quarter", loading, r, 0.5) for loading in ("tension", "pressure") for r in (5, 10, 40)]
+        + [("quarter", "tension", 40, 0.25)]
         + [("whole", "tension", 20, 0.5)])
 START = 0.4  # the load at t = 0+, of sqrt(E' G_c/(π a)): low enough for the first solve to be easy
 COLUMNS = ["time", "dt", "load", "crack_length", "crack_tip", "staggered_iterations",
@@ -141,6 +142,7 @@ def plot(res: dict) -> None:
                  f"{_frac(r['h_over_ell'])}")
     ax1.axvline(1.0, color="k", lw=0.8)
     ax1.axvspan(0.95, 1.05, color="0.85", zorder=0, label="±5 %")
+    ax1.set_xlim(0.8, 1.15)  # the tip stands still before 0.8
     ax1.set_xlabel("load / σ_c (G_c,eff, width factor)")
     ax1.set_ylabel("tip advance / a")
     ax1.set_title("a/ℓ = 20: the tip against the load")
@@ -156,6 +158,13 @@ def plot(res: dict) -> None:
                     label=f"{loading}: vs σ_c(G_c,eff)")
             ax.plot(x, [100 * r["error_plain"] for r in sub], ":", marker=marker, mfc="none",
                     label=f"{loading}: vs plain σ_c")
+        if key == "h_over_ell":  # the same against h at a/ℓ = 40
+            sub = sorted([r for r in res["runs"] if r["model"] == "quarter"
+                          and r["loading"] == "tension" and r["a_over_ell"] == 40
+                          and "onset" in r], key=lambda r: r[key])
+            if len(sub) > 1:
+                ax.plot([r[key] for r in sub], [100 * r["error"] for r in sub], "--", marker="^",
+                        color="0.3", label="tension, a/ℓ = 40: vs σ_c(G_c,eff)")
         whole = [r for r in res["runs"] if r["model"] == "whole" and "onset" in r]
         for r in whole:
             x = r[key] if key == "h_over_ell" else 1 / r[key]
@@ -165,7 +174,7 @@ def plot(res: dict) -> None:
         ax.set_ylabel("onset error [%]")
         ax.legend(fontsize=6.5)
     ax2.set_xlabel("h / ℓ")
-    ax2.set_title("a/ℓ = 20: onset error vs mesh size")
+    ax2.set_title("onset error vs mesh size (a/ℓ = 20 unless marked)")
     ax3.set_xlabel("ℓ / a")
     ax3.set_title("h/ℓ = 1/2: onset error vs ℓ/a")
     fig.suptitle("Griffith: onset of growth of a crack band (AT1), quarter plate")

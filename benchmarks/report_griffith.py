@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from report import figure, measured, missing, pct, table
 
 NAME = "griffith"
@@ -15,6 +17,11 @@ def _frac(x: float) -> str:
 
 def _met(r, tol) -> bool:
     return r.get("propagated") is True and r["bracket_error"] < tol
+
+
+def _collinear_factor(a: float, b: float) -> float:
+    """F of a row of collinear cracks 2a with period 2b (Irwin 1957; Tada, Paris & Irwin)."""
+    return math.sqrt(2 * b / (math.pi * a) * math.tan(math.pi * a / (2 * b)))
 
 
 def _runs(res, model="quarter", **fixed):
@@ -125,6 +132,30 @@ def _reading(res) -> str:
                 "most of it. Within the {:.0%}: ".format(tol)
                 + (", ".join(_frac(r["h_over_ell"]) for r in rs if _met(r, tol)) or "none")
                 + ".")
+    drift, limits = [], {}
+    for loading, a_over_ell in (("tension", 20), ("pressure", 20), ("tension", 40)):
+        ends = {r["h_over_ell"]: r for r in _runs(res, loading=loading, a_over_ell=a_over_ell)
+                if r.get("propagated") is True}
+        if 0.5 in ends and 0.25 in ends:
+            # e(h) = e_0 + c h through h/ℓ = 1/2 and 1/4
+            limit = 2 * ends[0.25]["error"] - ends[0.5]["error"]
+            limits[(loading, a_over_ell)] = limit
+            drift.append(f"{pct(ends[0.5]['error'], 1)} → {pct(ends[0.25]['error'], 1)} "
+                         f"({loading}, a/ℓ = {a_over_ell}; linear in h to h → 0: "
+                         f"{pct(limit, 1)})")
+    if drift:
+        outside = [f"{loading}, a/ℓ = {a}" for (loading, a), e in limits.items()
+                   if abs(e) >= tol]
+        text.append(
+            "*Mesh trend.* From h/ℓ = 1/2 to 1/4 the onset error moves " + "; ".join(drift)
+            + ". G_c,eff takes out the first-order effect of the mesh on the band's toughness "
+            "(the plain errors spread much more), but the onset still moves with h, towards "
+            "the converged model's, which lies below Griffith's load by an amount that shrinks "
+            "with ℓ/a (the series below). "
+            + (f"Extrapolated to h → 0 it lies outside the {tol:.0%} for "
+               + ", ".join(outside) + ": there the check holds on the meshes run, not in the "
+               "limit." if outside else
+               f"Extrapolated to h → 0 it stays within the {tol:.0%} for every series."))
     series = sorted([r for r in _runs(res, h_over_ell=0.5) if r.get("propagated") is True],
                     key=lambda r: (r["loading"], r["a_over_ell"]))
     for loading in ("tension", "pressure"):
@@ -133,21 +164,43 @@ def _reading(res) -> str:
             text.append(
                 f"*ℓ/a, {loading}, h/ℓ = 1/2.* "
                 + ", ".join(f"{pct(r['error'], 1)} at a/ℓ = {r['a_over_ell']:g}" for r in sub)
-                + ": a crack a few ℓ long starts to grow below Griffith's load (the band's "
-                "process zone, of size ℓ, is not small against a); LEFM is the a ≫ ℓ limit.")
+                + (": a crack a few ℓ long starts to grow below Griffith's load (the band's "
+                   "process zone, of size ℓ, is not small against a); LEFM is the a ≫ ℓ limit."
+                   if loading == "tension" else "."))
+    pairs = {}
+    for r in series:
+        pairs.setdefault(r["a_over_ell"], {})[r["loading"]] = r["error"]
+    gaps = [(a, e["pressure"] - e["tension"]) for a, e in sorted(pairs.items()) if len(e) == 2]
+    if len(gaps) >= 2:
+        text.append(
+            "*Tension against pressure.* The pressurised crack starts to grow later than the "
+            "pulled one, by " + ", ".join(f"{100 * g:.1f}" for _, g in gaps)
+            + " points at a/ℓ = " + ", ".join(f"{a:g}" for a, _ in gaps) + " (h/ℓ = 1/2): "
+            # in proportion to ℓ/a: the gap times a/ℓ the same to within 50 %
+            + ("about in proportion to ℓ/a. " if min(g * a for a, g in gaps) > 0 and max(
+                g * a for a, g in gaps) < 1.5 * min(g * a for a, g in gaps) else "")
+            + "The two loadings differ only in how the load enters the band: the pressure "
+            "through the smeared work p∫u·∇d dx over a band about 4ℓ wide, which equals the "
+            "sharp crack's p × (opened area) only as ℓ/a → 0.")
     quarter = [r for r in res["runs"] if r["model"] == "quarter" and r.get("propagated") is True]
     if quarter:
         tips = [abs(r["tip_advance_before_onset"]) for r in quarter]
         grown = [r["functional_growth_before_onset"] for r in quarter]
+        by_h = sorted(_runs(res, loading="tension", a_over_ell=VERIFIED_A_OVER_ELL),
+                      key=lambda r: -r["h_over_ell"])
         text.append(
             "*Before the onset* the tip does not move (at most "
             f"{max(tips) / res['setup']['half_length_m']:.3f} a in any quarter-plate run), "
             "while the damage functional grows by "
             f"{min(grown) / res['setup']['half_length_m']:.2f}–"
-            f"{max(grown) / res['setup']['half_length_m']:.2f} a: the band widens (the P1 band "
-            "reaches d = 1 only on the nodes of the crack line; the elements beside it keep a "
-            "little stiffness, carry strain and keep damaging), the more the coarser the mesh. "
-            "That is why the onset is read from the tip and not from the functional.")
+            f"{max(grown) / res['setup']['half_length_m']:.2f} a: the band widens, the more the "
+            "coarser the mesh ("
+            + ", ".join(f"{r['functional_growth_before_onset'] / res['setup']['half_length_m']:.2f}"
+                        f" a on h/ℓ = {_frac(r['h_over_ell'])}" for r in by_h)
+            + f", tension, a/ℓ = {VERIFIED_A_OVER_ELL}). That is why the onset is read from the "
+            "tip and not from the functional: in a trial under pressure on h = ℓ (stop length: "
+            "the crack grown by a) the functional grew steadily to the stop length with no "
+            "single step above the threshold of a/4 that an earlier version used.")
     whole = [r for r in res["runs"] if r["model"] == "whole" and r.get("propagated") is True]
     for r in whole:
         twin = [q for q in quarter if q["loading"] == r["loading"]
@@ -157,14 +210,19 @@ def _reading(res) -> str:
             text.append(
                 f"*The whole plate* (the crack inside the mesh, a/ℓ = {r['a_over_ell']:g}, "
                 f"h/ℓ = {_frac(r['h_over_ell'])}, {r['loading']}) starts to grow at "
-                f"{pct(r['error'], 1)}, against {pct(q['error'], 1)} for the quarter: its "
-                "damage functional grows by "
+                f"{pct(r['error'], 1)}, against {pct(q['error'], 1)} for the quarter; before "
+                "the onset its tip does not move either, and its damage functional grows by "
                 f"{r['functional_growth_before_onset'] / res['setup']['half_length_m']:.2f} a "
-                "before the onset (quarter: "
+                "(quarter: "
                 f"{q['functional_growth_before_onset'] / res['setup']['half_length_m']:.2f} a). "
-                "Inside an unstructured mesh the band loses its symmetry: the opening "
-                "concentrates in the elements on one side of the crack line, which widen the "
-                "band on that side, make the crack more compliant and bring the onset forward. "
-                "On the quarter plate the symmetry line holds the band symmetric, as the "
-                "continuum solution is.")
+                "Inside an unstructured mesh nothing holds the band symmetric about the crack "
+                "line, and it is not: in a trial (half plate, the crack inside the mesh, h = ℓ) "
+                "the damage on one flank grew along the whole crack in one step at 0.7 of the "
+                "load, the other flank's hardly. The quarter plate is the symmetric solution. "
+                "That this asymmetry is what brings the whole plate's onset forward is likely "
+                "but not shown here. The rollers of the whole plate mirror its crack into a "
+                "row of collinear cracks 1 m apart, whose factor F = sqrt((2b/(πa)) tan(πa/(2b)))"
+                f" = {_collinear_factor(res['setup']['half_length_m'], 0.5):.4f} (Irwin; "
+                f"2b = 1 m) is within {pct(abs(r['width_factor'] / _collinear_factor(res['setup']['half_length_m'], 0.5) - 1), 1)} "
+                "of the strip's: not the difference.")
     return "\n\n".join(text) + "\n" if text else ""

@@ -11,10 +11,6 @@ import math
 import report as R
 
 NAME = "nonlocal_kernels"
-#: The local AT1 peak against LEFM: the crack is only a = 4ℓ long, and the AT1 process zone at
-#: its tip (the damage profile reaches 2ℓ beyond it) is not small against a; 15% is the size of
-#: that ℓ/a effect (the effective-G_c correction alone is +6% to +9% on the force).
-LEFM_TOLERANCE = 0.15
 
 
 def _local(res, h):
@@ -47,14 +43,15 @@ def _lefm_effective(h) -> float:
 
 
 def summary_rows(res) -> list[list[str]]:
-    worst = max(abs(_local(res, h)["peak_over_lefm"] - 1) for h in res["setup"][
-        "meshes_h_over_ell"])
     changes = [r["peak_over_local"] - 1 for r in _nonlocal(res)]
     return [
-        ["centre crack, local AT1 peak force vs LEFM (Tada)", f"within {R.pct(LEFM_TOLERANCE, 0)}",
-         ", ".join(f"{_mesh(h)}: {R.pct(_local(res, h)['peak_over_lefm'] - 1, 1)}"
-                   for h in res["setup"]["meshes_h_over_ell"]),
-         "yes" if worst < LEFM_TOLERANCE else "**no**", "nonlocal kernels"],
+        # a = 4ℓ is not the a ≫ ℓ limit of LEFM: a study of the size of that effect, no
+        # tolerance (the Griffith benchmark measures its trend with ℓ/a)
+        ["centre crack a = 4ℓ, local AT1 peak force vs LEFM (Tada), nominal / effective G_c",
+         "study (a = 4ℓ)",
+         ", ".join(f"{_mesh(h)}: {R.pct(_local(res, h)['peak_over_lefm'] - 1, 1)} / "
+                   f"{R.pct(_local(res, h)['peak_over_lefm_effective'] - 1, 1)}"
+                   for h in res["setup"]["meshes_h_over_ell"]), "—", "nonlocal kernels"],
         ["centre crack, nonlocal peak force vs local (3 kernels × δ/ℓ = 0.5–2)", "study",
          f"{R.pct(min(changes), 1)} to {R.pct(max(changes), 1)}", "—", "nonlocal kernels"]]
 
@@ -129,11 +126,8 @@ def _local_limit(res) -> str:
                         for h in meshes)
     effective = ", ".join(f"{R.pct(local[h]['peak_over_lefm_effective'] - 1, 1)}"
                           for h in meshes)
-    worst = max(abs(local[h]["peak_over_lefm"] - 1) for h in meshes)
-    text = (f"*Local limit.* The local AT1 peak is {nominal} off LEFM with the nominal G_c "
-            f"({'within' if worst < LEFM_TOLERANCE else '**outside**'} the "
-            f"{R.pct(LEFM_TOLERANCE, 0)} tolerance), and {effective} with the mesh's "
-            "effective G_c. ")
+    text = (f"*Local limit.* The local AT1 peak is {nominal} off LEFM with the nominal G_c, "
+            f"and {effective} with the mesh's effective G_c. ")
     if len(meshes) > 1:
         coarse, fine = max(meshes), min(meshes)
         peak_change = (local[fine]["peak_force_N_per_m"] / local[coarse]["peak_force_N_per_m"]
@@ -159,12 +153,14 @@ def _local_limit(res) -> str:
     griffith = R.C.read_result("griffith")
     onsets = sorted((r["a_over_ell"], r["error"]) for r in (griffith or {}).get("runs", [])
                     if r["loading"] == "tension" and r.get("propagated") is True
+                    and r.get("model") == "quarter"
                     and r["h_over_ell"] == max(meshes))
     if onsets:
         ours = local[max(meshes)]["peak_over_lefm_effective"] - 1
         trend = (onsets[0][0] > s["a"] / s["ell"] and abs(ours) > abs(onsets[0][1])
                  and all(abs(e1) > abs(e2) for (_, e1), (_, e2) in zip(onsets, onsets[1:])))
-        text += (f" The Griffith benchmark (centre crack under remote tension, {_mesh(max(meshes))}"
+        text += (f" The Griffith benchmark (centre crack under remote tension, quarter plate, "
+                 f"{_mesh(max(meshes))}"
                  ", the onset against the effective-G_c LEFM load) measured "
                  + ", ".join(f"{R.pct(e, 1)} at a/ℓ = {a:g}" for a, e in onsets)
                  + f"; {R.pct(ours, 1)} at a/ℓ = {s['a'] / s['ell']:g} here "

@@ -379,7 +379,7 @@ class GriffithVerification(Verification):
         from matplotlib.tri import Triangulation
 
         _, load, length, tip = np.array(self.history).T
-        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+        fig, axes = plt.subplots(1, 3, figsize=(16, 4.4), gridspec_kw={"wspace": 0.5})
         ax = axes[0]
         ax.plot(load / 1e6, tip, "o-", ms=3, label="crack tip (farthest d ≥ 0.95)")
         ax.axvline(self.critical / 1e6, color="C1", label="sqrt(E' G_c,eff/(π a))/F")
@@ -398,8 +398,8 @@ class GriffithVerification(Verification):
                   crack["start"][1])
         for ax, key in zip(axes[1:], ("initial", "final")):
             value, (xy, d) = self.snapshots[key]
-            near = ((np.abs(xy[:, 0] - centre[0]) < 4 * a)
-                    & (np.abs(xy[:, 1] - centre[1]) < 1.5 * a))
+            near = ((np.abs(xy[:, 0] - centre[0]) < 2.5 * a)
+                    & (np.abs(xy[:, 1] - centre[1]) < 0.75 * a))
             xy, d = _mirrored(xy[near], d[near], self.crack.mirrored_x, self.crack.mirrored_y)
             tri = Triangulation(xy[:, 0], xy[:, 1])
             image = ax.tripcolor(tri, d, shading="gouraud", cmap="inferno_r", vmin=0,
