@@ -49,6 +49,11 @@ def summary_rows(res) -> list[list[str]]:
                      f"within {tol:.0%} of sqrt(E' G_c,eff/(π a))/F",
                      "; ".join(f"h/ℓ = {_frac(r['h_over_ell'])}: {_error(r)}" for r in fine),
                      "yes" if fine and all(_met(r, tol) for r in fine) else "**no**", SECTION])
+        ends = {r["h_over_ell"]: r for r in rs if r.get("propagated") is True}
+        if 0.5 in ends and 0.25 in ends:
+            rows.append([f"Griffith onset, {label}, a/ℓ = {VERIFIED_A_OVER_ELL}, extrapolated "
+                         "to h → 0 (linear in h from h/ℓ = 1/2, 1/4)", "study",
+                         pct(2 * ends[0.25]["error"] - ends[0.5]["error"], 1), "—", SECTION])
         coarse = [r for r in rs if r["h_over_ell"] > 0.5]
         for r in coarse:
             rows.append([f"Griffith onset, {label}, a/ℓ = {VERIFIED_A_OVER_ELL}, "
@@ -146,16 +151,19 @@ def _reading(res) -> str:
     if drift:
         outside = [f"{loading}, a/ℓ = {a}" for (loading, a), e in limits.items()
                    if abs(e) >= tol]
+        tension = [(a, limits[("tension", a)]) for a in (20, 40) if ("tension", a) in limits]
         text.append(
             "*Mesh trend.* From h/ℓ = 1/2 to 1/4 the onset error moves " + "; ".join(drift)
-            + ". G_c,eff takes out the first-order effect of the mesh on the band's toughness "
-            "(the plain errors spread much more), but the onset still moves with h, towards "
-            "the converged model's, which lies below Griffith's load by an amount that shrinks "
-            "with ℓ/a (the series below). "
+            + ". G_c,eff takes out most of the mesh's effect on the onset (the plain errors "
+            "spread much more), not all of it: the onset still falls as h does. "
             + (f"Extrapolated to h → 0 it lies outside the {tol:.0%} for "
                + ", ".join(outside) + ": there the check holds on the meshes run, not in the "
-               "limit." if outside else
-               f"Extrapolated to h → 0 it stays within the {tol:.0%} for every series."))
+               "limit. " if outside else
+               f"Extrapolated to h → 0 it stays within the {tol:.0%} for every series. ")
+            + (f"Halving ℓ/a moves the tension limit from {pct(tension[0][1], 1)} to "
+               f"{pct(tension[1][1], 1)} only, so that deficit is not mainly the short crack's "
+               "(ℓ/a): on the meshes run the correction 1 + 3h/(8ℓ) and the rest of the mesh's "
+               "effect on the onset partly cancel." if len(tension) == 2 else ""))
     series = sorted([r for r in _runs(res, h_over_ell=0.5) if r.get("propagated") is True],
                     key=lambda r: (r["loading"], r["a_over_ell"]))
     for loading in ("tension", "pressure"):
