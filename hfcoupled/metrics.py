@@ -70,3 +70,16 @@ def interpolate_callable(space, values_at) -> fem.Function:
     function = fem.Function(space)
     function.interpolate(values_at)
     return function
+
+
+def gather_p1(function):
+    """(coordinates (m), values) of a P1 function's owned dofs, gathered on rank 0; (None,
+    None) on the other ranks."""
+    space = function.function_space
+    owned = space.dofmap.index_map.size_local
+    xy = space.tabulate_dof_coordinates()[:owned, :2]
+    comm = space.mesh.comm
+    parts = comm.gather((xy, function.x.array[:owned].copy()), root=0)
+    if comm.rank != 0:
+        return None, None
+    return np.vstack([p[0] for p in parts]), np.concatenate([p[1] for p in parts])

@@ -23,7 +23,7 @@ from . import natural_fractures, nonlocal_damage
 from .lubrication import Fluid, Leakoff
 from .wells import Well
 from .io import OutputDirectory, Table
-from .metrics import PointSampler, line_points
+from .metrics import PointSampler, gather_p1, line_points
 from .poroelasticity import BiotRock, Poroelasticity, SideCondition
 
 MAX_CUTBACKS = 8         # halvings of a step whose solve fails
@@ -431,10 +431,59 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
         output.write_json("summary.json", summary)
         if case["output.plots"]:
             check.plot(output)
+            if field is not None and not bench:  # a benchmark's plot shows its damage itself
+                _plot_damage(case, field, table, output)
     say(f"done: {step} steps in {wall:.1f} s" + (
         f"; verification {'PASSED' if bench['passed'] else 'FAILED'}" if bench else ""))
     return Result(case, table, summary, problem, profiles=profiles.tables,
                   fracture=problem.fracture_state() if hydraulic else None)
+
+
+def _plot_damage(case, field, table, output) -> None:
+    """damage.png: the final damage, zoomed on where it is (d > 0.01), with the initial
+    cracks and natural fractures drawn on it; and the crack length (damage functional, m) and
+    the largest damage against time."""
+    xy, d = gather_p1(field.d)  # collective
+    if output.comm.rank != 0:
+        return
+    import matplotlib.pyplot as plt
+    from matplotlib.tri import Triangulation
+
+    fig, (ax, ax_time) = plt.subplots(1, 2, figsize=(13, 4.8),
+                                      gridspec_kw={"width_ratios": [1.4, 1]})
+    damaged = xy[d > 0.01]
+    low, high = (damaged.min(axis=0), damaged.max(axis=0)) if len(damaged) else (
+        xy.min(axis=0), xy.max(axis=0))
+    margin = 0.25 * max(high - low) + 2 * case["damage.length_scale"]
+    near = np.all((xy > low - margin) & (xy < high + margin), axis=1)
+    image = ax.tripcolor(Triangulation(xy[near, 0], xy[near, 1]), d[near], shading="gouraud",
+                         cmap="inferno_r", vmin=0, vmax=1)
+    for crack in case["damage.initial_cracks"]:
+        ax.plot(*np.transpose([crack["start"], crack["end"]]), "c-", lw=0.8,
+                label="initial crack")
+    for fracture in case["natural_fractures"]:
+        ax.plot(*np.transpose(fracture["points"]), "c--", lw=0.8,
+                label=f"natural fracture ({fracture['seed']})")
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        unique = dict(zip(labels, handles))
+        ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper right")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"damage at t = {table.column('time')[-1]:.4g} s")
+    fig.colorbar(image, ax=ax, shrink=0.8, label="d")
+    t = table.column("time")
+    ax_time.plot(t, table.column("crack_length"), "o-", ms=3, label="crack length")
+    ax_time.set_xlabel("t [s]")
+    ax_time.set_ylabel("crack length (damage functional) [m]")
+    other = ax_time.twinx()
+    other.plot(t, table.column("damage_max"), "s:", ms=2.5, color="C1")
+    other.set_ylabel("max d", color="C1")
+    ax_time.set_title("crack length and largest damage")
+    fig.suptitle(case["case.name"])
+    fig.tight_layout()
+    output.save_figure(fig, "damage.png")
 
 
 def _damage_summary(case, field, table) -> dict:

@@ -30,7 +30,7 @@ from dolfinx import fem
 
 from . import analytical
 from .config import Case, CaseError
-from .metrics import PointSampler, line_points
+from .metrics import PointSampler, gather_p1, line_points
 
 
 def material(case: Case) -> analytical.BiotMaterial:
@@ -332,7 +332,7 @@ class GriffithVerification(Verification):
         tip = self.tip()
         self.history.append((time, load, self.field.crack_length(), tip))
         if len(self.history) == 1:
-            self.snapshots["initial"] = (load, _gather_p1(self.field.d))
+            self.snapshots["initial"] = (load, gather_p1(self.field.d))
         return {"load": load, "load_over_critical": load / self.critical, "crack_tip": tip}
 
     def onset(self):
@@ -342,7 +342,7 @@ class GriffithVerification(Verification):
         return int(grown[0]) if grown.size else None
 
     def summary(self):
-        self.snapshots["final"] = (self.history[-1][1], _gather_p1(self.field.d))
+        self.snapshots["final"] = (self.history[-1][1], gather_p1(self.field.d))
         index = self.onset()
         out = {"benchmark": "griffith", "loading": "crack_pressure" if self.by_pressure
                else "remote_tension", "half_length_m": self.half_length,
@@ -424,18 +424,6 @@ def _mirrored(xy, values, in_x: bool, in_y: bool):
             image[:, axis] *= -1
             xy, values = np.vstack([xy, image]), np.concatenate([values, values[off]])
     return xy, values
-
-
-def _gather_p1(function):
-    """(coordinates, values) of a P1 function's owned dofs, gathered on rank 0 (None else)."""
-    space = function.function_space
-    owned = space.dofmap.index_map.size_local
-    xy = space.tabulate_dof_coordinates()[:owned, :2]
-    comm = space.mesh.comm
-    parts = comm.gather((xy, function.x.array[:owned].copy()), root=0)
-    if comm.rank != 0:
-        return None, None
-    return np.vstack([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
 
 def _check(value: float, tolerance: float) -> dict:

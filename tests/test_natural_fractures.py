@@ -140,6 +140,7 @@ def test_bar_breaks_in_its_weak_band_at_sqrt_factor_times_the_strength(shared_tm
     summary = result.summary
     assert json.loads((shared_tmp_path / "bar" / "summary.json").read_text()) == summary
     assert (shared_tmp_path / "bar" / "fields" / "properties.bp").is_dir()  # the band's G_c
+    assert (shared_tmp_path / "bar" / "damage.png").stat().st_size > 0  # the damage at the end
     ell = summary["damage"]["length_scale_m"]
     peak = summary["damage"]["peak_force_right_N_per_m"] / HEIGHT
     # the peak is the last elastic step below the onset: within one load increment, 3 %
