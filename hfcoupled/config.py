@@ -926,6 +926,7 @@ class GriffithCrack:
     plate_width: float   #: W (m), of the whole plate
     mirrored_x: bool     #: the domain is the right half (x >= 0) of the plate
     mirrored_y: bool     #: the domain is the upper half (y >= 0): the crack lies on y = 0
+    centre: tuple[float, float]  #: the whole crack's centre (m), in the domain's coordinates
 
     @property
     def copies(self) -> int:
@@ -945,7 +946,8 @@ def griffith_crack(c: "Case") -> GriffithCrack:
     length = abs(x1 - x0)
     return GriffithCrack(half_length=length if mirrored_x else length / 2,
                          plate_width=c["domain.width"] * (2 if mirrored_x else 1),
-                         mirrored_x=mirrored_x, mirrored_y=y0 == y1 == 0.0)
+                         mirrored_x=mirrored_x, mirrored_y=y0 == y1 == 0.0,
+                         centre=(0.0 if mirrored_x else (x0 + x1) / 2, y0))
 
 
 def _griffith_checks(c: Case) -> list[str]:

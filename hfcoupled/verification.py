@@ -305,12 +305,11 @@ class GriffithVerification(Verification):
         self.snapshots = {}
         # the vertices on the crack's line (within h of it), and their distance along it from
         # the crack's centre (m)
-        crack = case["damage.initial_cracks"][0]
         space = field.d.function_space
         xy = space.tabulate_dof_coordinates()[:space.dofmap.index_map.size_local, :2]
-        centre = 0.0 if self.crack.mirrored_x else (crack["start"][0] + crack["end"][0]) / 2
-        self._on_line = np.abs(xy[:, 1] - crack["start"][1]) <= self.h
-        self._along = np.abs(xy[self._on_line, 0] - centre)
+        centre = self.crack.centre
+        self._on_line = np.abs(xy[:, 1] - centre[1]) <= self.h
+        self._along = np.abs(xy[self._on_line, 0] - centre[0])
 
     def tip(self) -> float:
         """Half-length (m) of the crack as broken: the farthest vertex on its line with
@@ -393,9 +392,7 @@ class GriffithVerification(Verification):
                               f"(1/{self.crack.copies} of the crack) [m]", color="0.4",
                               fontsize=8)
         ax.legend(fontsize=8, loc="upper left")
-        a, crack = self.half_length, self.case["damage.initial_cracks"][0]
-        centre = (0.0 if self.crack.mirrored_x else (crack["start"][0] + crack["end"][0]) / 2,
-                  crack["start"][1])
+        a, centre = self.half_length, self.crack.centre
         for ax, key in zip(axes[1:], ("initial", "final")):
             value, (xy, d) = self.snapshots[key]
             near = ((np.abs(xy[:, 0] - centre[0]) < 2.5 * a)

@@ -707,20 +707,22 @@ WHOLE = {"domain": {"width": 1.0, "height": 1.0, "refinements": []},     # the d
          "damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.5]}]}}
 
 
-@pytest.mark.parametrize("patch, half_length, width, copies", [
-    (WHOLE, 0.1, 1.0, 1),
-    ({}, 0.1, 1.0, 4),                           # on both symmetry lines
+@pytest.mark.parametrize("patch, half_length, width, copies, centre", [
+    (WHOLE, 0.1, 1.0, 1, (0.5, 0.5)),
+    ({}, 0.1, 1.0, 4, (0.0, 0.0)),               # on both symmetry lines
     ({"domain": {"height": 1.0},
       "damage": {"initial_cracks": [{"start": [0.0, 0.5], "end": [0.1, 0.5]}]}},
-     0.1, 1.0, 2),                               # the right half of the plate
+     0.1, 1.0, 2, (0.0, 0.5)),                   # the right half of the plate
     ({"domain": {"width": 1.0, "refinements": []},
       "damage": {"initial_cracks": [{"start": [0.4, 0.0], "end": [0.6, 0.0]}]}},
-     0.1, 1.0, 2),                               # the upper half
+     0.1, 1.0, 2, (0.5, 0.0)),                   # the upper half
 ])
-def test_griffith_crack_in_a_half_or_quarter_plate(patch, half_length, width, copies):
+def test_griffith_crack_in_a_half_or_quarter_plate(patch, half_length, width, copies,
+                                                     centre):
     crack = griffith_crack(from_dict(merged(griffith_table(), patch)))
     assert crack.half_length == pytest.approx(half_length, rel=1e-12)
     assert (crack.plate_width, crack.copies) == (width, copies)
+    assert crack.centre == pytest.approx(centre, abs=1e-12)
     assert crack.modelled(0.4) == 0.4 / copies
 
 
