@@ -933,10 +933,6 @@ class GriffithCrack:
         """How many times the domain's part of the band makes the whole crack's: 1, 2 or 4."""
         return (2 if self.mirrored_x else 1) * (2 if self.mirrored_y else 1)
 
-    def modelled(self, length: float) -> float:
-        """The part of a crack length (m, damage functional, whole crack) in the domain."""
-        return length / self.copies
-
 
 def griffith_crack(c: "Case") -> GriffithCrack:
     """The crack of a Griffith case (call after :func:`_griffith_checks` found no error)."""
@@ -962,21 +958,19 @@ def _griffith_checks(c: Case) -> list[str]:
         errors.append(f"damage.initial_cracks has {len(cracks)} cracks: case.benchmark = "
                       "'griffith' needs exactly one")
         return errors
-    (x0, y0), (x1, y1) = cracks[0]["start"], cracks[0]["end"]
     width = c["domain.width"]
-    if y0 != y1:
+    if cracks[0]["start"][1] != cracks[0]["end"][1]:
         errors.append(f"damage.initial_cracks[0] = {cracks[0]!r} is not allowed with "
                       "case.benchmark = 'griffith': the crack must be horizontal (normal to "
                       "the top load)")
         return errors
-    mirrored = min(x0, x1) == 0.0
-    if not mirrored and not math.isclose((x0 + x1) / 2, width / 2, rel_tol=1e-9):
+    crack = griffith_crack(c)
+    if not crack.mirrored_x and not math.isclose(crack.centre[0], width / 2, rel_tol=1e-9):
         errors.append(f"damage.initial_cracks[0] = {cracks[0]!r} is not allowed with "
                       f"case.benchmark = 'griffith': it must be centred at x = {width / 2!r} "
                       "(the width factor is that of a centre crack), or start at x = 0 (the "
                       "left roller as its symmetry line)")
         return errors
-    crack = griffith_crack(c)
     if crack.half_length / crack.plate_width >= 0.35:
         errors.append(f"damage.initial_cracks[0]: a/W = "
                       f"{crack.half_length / crack.plate_width:.3g} is not allowed with "

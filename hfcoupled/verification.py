@@ -314,8 +314,6 @@ class GriffithVerification(Verification):
     def tip(self) -> float:
         """Half-length (m) of the crack as broken: the farthest vertex on its line with
         d >= :attr:`broken` from the centre (the band's width does not enter it)."""
-        from mpi4py import MPI
-
         broken = self.field.d.x.array[:self._on_line.size][self._on_line] >= self.broken
         local = self._along[broken].max() if broken.any() else 0.0
         return self.problem.comm.allreduce(local, op=MPI.MAX)
@@ -380,7 +378,7 @@ class GriffithVerification(Verification):
         _, load, length, tip = np.array(self.history).T
         fig, axes = plt.subplots(1, 3, figsize=(16, 4.4), gridspec_kw={"wspace": 0.5})
         ax = axes[0]
-        ax.plot(load / 1e6, tip, "o-", ms=3, label="crack tip (farthest d ≥ 0.95)")
+        ax.plot(load / 1e6, tip, "o-", ms=3, label=f"crack tip (farthest d ≥ {self.broken:g})")
         ax.axvline(self.critical / 1e6, color="C1", label="sqrt(E' G_c,eff/(π a))/F")
         ax.axvline(self.plain / 1e6, color="C2", ls="--", label="sqrt(E' G_c/(π a))")
         ax.set_xlabel("crack pressure [MPa]" if self.by_pressure else "remote tension [MPa]")

@@ -723,7 +723,6 @@ def test_griffith_crack_in_a_half_or_quarter_plate(patch, half_length, width, co
     assert crack.half_length == pytest.approx(half_length, rel=1e-12)
     assert (crack.plate_width, crack.copies) == (width, copies)
     assert crack.centre == pytest.approx(centre, abs=1e-12)
-    assert crack.modelled(0.4) == 0.4 / copies
 
 
 @pytest.mark.parametrize("patch, fragments", [
