@@ -34,7 +34,7 @@ HYDRAULIC_CONDITIONS = ("no_flow", "drained")
 BENCHMARKS = ("none", "terzaghi", "mandel", "griffith", "kgd")
 FRACTURE_FLOWS = ("none", "pressure", "lubrication")
 RHEOLOGIES = ("newtonian", "power_law")
-LEAKOFF_MODELS = ("none", "carter")
+LEAKOFF_MODELS = ("none", "carter", "coupled")
 WELL_KEYS = {"position", "rate", "schedule"}
 NATURAL_FRACTURE_SEEDS = ("damage", "weak")
 NATURAL_FRACTURE_KEYS = {"points", "seed", "damage", "toughness_factor"}
@@ -276,11 +276,23 @@ def _keys() -> list[Key]:
           "plus two cells).", _positive,
           derived=lambda c: 2 * c["damage.length_scale"] + 2 * damage_mesh_size(c)),
         K("leakoff.model", str, "none", "-", " | ".join(LEAKOFF_MODELS),
-          "Fluid loss from the fracture: none; "
-          "carter: 2 C_L/sqrt(t − t_0) (t_0: when the fracture reached the point).",
-          choices=LEAKOFF_MODELS),
+          "Fluid loss from the fracture (per unit length, both faces): none; "
+          "carter: 2 C_L/sqrt(t − t_0) (t_0: when the fracture reached the point), lost; "
+          "coupled: λ_L (p_f − p_m), p_m the matrix pore pressure next to the fracture, into "
+          "the matrix as a source of its mass balance (docs: hfcoupled/coupling.py). The "
+          "default stays none: coupled would change every existing run with a permeable "
+          "matrix.", choices=LEAKOFF_MODELS),
         K("leakoff.carter_coefficient", float, 0.0, "m/s^0.5", ">= 0",
           "carter: C_L (per face).", _nonnegative),
+        K("leakoff.coefficient", float, _REQUIRED, "m/(Pa s)", ">= 0",
+          "coupled: λ_L, the flux out of both faces together (m²/s per m of fracture) per Pa "
+          "of p_f − p_m; p_m is the mean of the matrix pore pressure over the fracture's "
+          "damage band weighted by |∇d|, i.e. on the band's flanks. Default: 2 k/(μ b), the "
+          "Darcy conductance of two matrix layers (rock.permeability k, fluid.viscosity μ) as "
+          "thick as the distance b from the crack line to where p_m is read: "
+          "b = damage.initial_crack_core + 2ℓ/3 (AT1) or + ℓ (AT2), the |∇d|-weighted mean "
+          "distance across the optimal damage profile.", _nonnegative,
+          derived=lambda c: default_leakoff_coefficient(c)),
         K("wells", list, [], "-",
           "array of tables {position = [x, y], rate, schedule = [[t, rate], ...]}",
           "Injection wells: position (m); rate (m²/s: the total rate per unit thickness, both "
@@ -633,6 +645,15 @@ def _fracture_checks(case: "Case") -> list[str]:
         if c[name] != value and c["fluid.rheology"] != "power_law":
             errors.append(f"{name} = {c[name]!r} is not allowed with fluid.rheology = "
                           f"{c['fluid.rheology']!r}: it belongs to the power-law fluid")
+    if c["leakoff.model"] != "coupled" and c["leakoff.coefficient"] != \
+            default_leakoff_coefficient(c):  # (a written-out case repeats the default)
+        errors.append(f"leakoff.coefficient = {c['leakoff.coefficient']!r} m/(Pa s) is not "
+                      f"allowed with leakoff.model = {c['leakoff.model']!r}: it belongs to the "
+                      "coupled leak-off (leakoff.model = 'coupled')")
+    if flow == "pressure" and c["leakoff.model"] == "coupled":
+        errors.append("leakoff.model = 'coupled' is not allowed with fracture.flow = "
+                      "'pressure': the leak-off needs the fluid balance of fracture.flow = "
+                      "'lubrication'")
     if flow == "none":
         for name in ("wells", "leakoff.model"):
             if name in case.explicit and c[name] not in ([], "none"):
@@ -691,6 +712,13 @@ def _fracture_checks(case: "Case") -> list[str]:
             errors.append(f"{where}.schedule = {schedule!r} is not allowed: must be [[t, rate], "
                           "...] with times (s) increasing and rates (m²/s) >= 0")
     return errors
+
+
+def default_leakoff_coefficient(case: "Case") -> float:
+    """λ_L = 2 k/(μ b) (m/(Pa s)): the leakoff.coefficient default (see its entry)."""
+    profile = 2 / 3 if case["damage.functional"] == "AT1" else 1.0
+    distance = case["damage.initial_crack_core"] + profile * case["damage.length_scale"]
+    return 2 * case["rock.permeability"] / (case["fluid.viscosity"] * distance)
 
 
 def damage_mesh_size(case: "Case") -> float:

@@ -32,6 +32,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
 
 from . import fracture
 from .damage import DamageField
@@ -210,6 +211,34 @@ class HydraulicFracture(Poroelasticity):
     flow term). The linear solver (``solver.fracture_linear``) is MUMPS LU or GMRES with a
     Schur fieldsplit of u and (p_m, p_f) (:data:`FIELDSPLIT`). The t = 0+ load step keeps p_f at
     its initial value (no fluid has been injected).
+
+    Coupled leak-off (``leakoff.model = "coupled"``): vertex i of Γ_h loses
+    leak_i = Δt λ_L L_i (p_f,i − p̄_m,i) (m², both faces) to the matrix pore pressure next to
+    it, read as the band mean of p_m with the weights of the band mean ū_i of the aperture
+    (module fracture): the partition of unity ω_i carried across the band times |∇d|,
+
+        p̄_m,i = ∫ ω_i |∇d| p_m dx / ∫ ω_i |∇d| dx = (C x)_i G,   C = diag(1/m̄) Pᵀ B,
+
+    B the (bulk P1 × state) matrix of ∫ ψ_k |∇d| p dx, m̄ = Pᵀ ∫ ψ |∇d| dx (x: the state,
+    pressure unknown p_m/G). The same volumes enter the Biot mass balance as the source Cᵀ leak:
+    pressure dof k receives ∫ ψ_k |∇d| Σ_i ω_i leak_i/m̄_i dx, i.e. vertex i's leak spread over
+    its share of the band's flanks (|∇d| is the diffuse crack's surface density: the sharp
+    limit puts half on each face). The rows of C sum to one, so Σ_k (Cᵀ leak)_k = Σ_i leak_i:
+    what leaves Γ_h enters the matrix, to round-off (less the share of Dirichlet pressure
+    rows, a drained side within fracture.reach of Γ_h, which takes it out of the domain). In
+    the scheme's mass equation ζ_n − ζ* − θ div(κ ∇p) = θ q (a_0 ζ_n + a_1 ζ_{n−1} +
+    a_2 ζ_{n−2} = Δt (div(κ ∇p) + q), θ = Δt/a_0) the source θ q is the scheme's difference
+    of the cumulative volume V that went into each dof, (a_0 V_n + a_1 V_{n−1} +
+    a_2 V_{n−2})/a_0 = l_n − (a_2/a_0) l_{n−1} with l_n = Cᵀ leak_n (a_0 + a_1 + a_2 = 0):
+    l_n itself with backward Euler. So the matrix's fluid content ∫ ζ dx gains exactly what
+    Γ_h lost, step by step, with either scheme (no-flow sides). The leak is linear in
+    (p_m, p_f), so its Jacobian blocks are exact: with c_i = Δt λ_L L_i,
+
+        J_biot += −G² Cᵀ diag(c) C,   load += G² Cᵀ diag(c),
+        lower  += G² diag(c) C,        T_block += −G² diag(c)
+
+    (Dirichlet rows of the Biot blocks zeroed): the two coupling blocks are transposes of
+    each other.
     """
 
     def __init__(self, domain, rock, sides, *, fluid: Fluid, leakoff: Leakoff,
@@ -221,6 +250,10 @@ class HydraulicFracture(Poroelasticity):
         if fracture_linear_solver not in ("mumps", "fieldsplit"):
             raise ValueError(f"solver.fracture_linear = {fracture_linear_solver!r}: allowed "
                              f"mumps, fieldsplit")
+        if fixed_pressure and leakoff.model == "coupled":
+            raise ValueError("leakoff.model = 'coupled' is not allowed with a fixed fracture "
+                             "pressure (fracture.flow = 'pressure'): the leak-off needs the "
+                             "fluid balance of fracture.flow = 'lubrication'")
         super().__init__(domain, rock, sides, options_prefix=options_prefix, **kwargs)
         self.fracture_linear_solver = fracture_linear_solver
         shares = fem.functionspace(domain.mesh, ("Lagrange", 1))
@@ -236,6 +269,13 @@ class HydraulicFracture(Poroelasticity):
         weight = ufl.sqrt(ufl.inner(grad_d, grad_d))
         self._band_weight = fem.form(share * weight * ufl.dx)
         self._band_moments = [fem.form(share * weight * u[c] * ufl.dx) for c in range(2)]
+        # B of the coupled leak-off's band mean p̄_m (class docstring); C = diag(1/m̄) Pᵀ B
+        self._band_pressure = fem.form(
+            share * weight * ufl.split(ufl.TrialFunction(self.W))[1] * ufl.dx
+        ) if leakoff.into_matrix else None
+        self._matrix_mean = None
+        self._previous_leak = np.zeros(self._num_owned)  # l_{n−1} = Cᵀ leak_{n−1} (m²)
+        self._fixed_rows = np.zeros(0, dtype=PETSc.IntType)  # global Dirichlet rows of W
         self.fluid, self.leakoff, self.wells = fluid, leakoff, wells
         self.min_aperture, self.ridge_threshold = min_aperture, ridge_threshold
         self.reach, self.tip_radius = reach, tip_radius
@@ -322,7 +362,8 @@ class HydraulicFracture(Poroelasticity):
         return self.face_pressure * ufl.inner(u, grad_d) - ufl.inner(moment, grad_d)
 
     def _assemble_residual(self, bcs) -> float:
-        """The Biot residual minus the face load (M_Γ A)ᵀ (p_f − α p_0) on free rows."""
+        """The Biot residual minus the face load (M_Γ A)ᵀ (p_f − α p_0) plus the coupled
+        leak-off's source G (θ/Δt) Cᵀ leak (class docstring), on free rows."""
         super()._assemble_residual(bcs)
         flow = self.flow
         values = flow.pressure.x.petsc_vec.copy()
@@ -331,6 +372,9 @@ class HydraulicFracture(Poroelasticity):
         self._opening.multTranspose(values, load)
         n = self._num_owned
         loads = load.array_r.copy()
+        if self.leakoff.into_matrix and self._dt > 0:
+            source = self._distributed_leak() - float(self.c2.value) * self._previous_leak
+            loads -= self.pressure_scale * source
         for bc in bcs:
             dofs, count = bc.dof_indices()
             owned = dofs[:count]
@@ -341,12 +385,58 @@ class HydraulicFracture(Poroelasticity):
         return self._rhs.norm()
 
     def _build_operators(self):
-        """M_Γ A for the current d and Γ_h."""
+        """M_Γ A (and C of the coupled leak-off) for the current d and Γ_h."""
         gamma = self.gamma
         self._opening = gamma.opening_matrix(self.damage, self.W)
         self._inverse_lumped = gamma.lumped_mass.copy()
         self._inverse_lumped.reciprocal()
         self._aperture_vector = self.flow.aperture.x.petsc_vec
+        if self.leakoff.into_matrix:
+            self._build_matrix_mean()
+
+    def _build_matrix_mean(self):
+        """C = diag(1/m̄) Pᵀ B (Γ dofs × state dofs): p̄_m = G C x (class docstring)."""
+        gamma = self.gamma
+        band = fem_petsc.assemble_matrix(self._band_pressure)
+        band.assemble()
+        mean = gamma.attribution.transposeMatMult(band)
+        band.destroy()
+        weight = gamma.projected(self._band_weight)  # m̄_i = ∫ ω_i |∇d| dx (m)
+        empty = np.flatnonzero(weight.array_r <= 0)
+        points = self.comm.allgather(gamma.points[empty].tolist())
+        if any(points):
+            raise RuntimeError(
+                "leakoff.model = 'coupled': the lubrication-mesh vertices at "
+                f"{[p for rank in points for p in rank]} m have no damage gradient within "
+                f"fracture.reach = {self.reach:g} m (∫ ω_i |∇d| dx = 0), so their leak-off has "
+                "no matrix to go to: increase fracture.reach")
+        weight.reciprocal()
+        mean.diagonalScale(weight, None)
+        weight.destroy()
+        if self._matrix_mean is not None:
+            self._matrix_mean.destroy()
+        self._matrix_mean = mean
+
+    def _distributed_leak(self) -> np.ndarray:
+        """l_n = Cᵀ leak_n (m²): the step's leaked volume per owned state dof (nonzero at the
+        pore-pressure dofs near Γ_h), at the current state (class docstring)."""
+        leak = self._matrix_mean.createVecLeft()
+        leak.array[:] = self._leak()
+        out = self._matrix_mean.createVecRight()
+        self._matrix_mean.multTranspose(leak, out)
+        values = out.array_r.copy()
+        leak.destroy()
+        out.destroy()
+        return values
+
+    def _matrix_pressure(self) -> np.ndarray:
+        """p̄_m,i (Pa, excess over the initial pore pressure) at the owned Γ_h vertices: the
+        band mean of the matrix pore pressure next to each (class docstring)."""
+        out = self._matrix_mean.createVecLeft()
+        self._matrix_mean.mult(self._state_vector(), out)
+        values = self.pressure_scale * out.array_r.copy()
+        out.destroy()
+        return values
 
     def _update_aperture(self):
         """aperture ← A u for the current state."""
@@ -453,7 +543,10 @@ class HydraulicFracture(Poroelasticity):
         return out
 
     def _leak(self) -> np.ndarray:
-        return self.flow.leaked(self._t_old, self.time)
+        """Leaked volume (m²) per owned Γ_h vertex over the current step, at the current
+        state."""
+        matrix = self._matrix_pressure() if self.leakoff.into_matrix else None
+        return self.flow.leaked(self._t_old, self.time, matrix)
 
     def _snes_residual(self, snes, X, F):
         self._unpack(X)
@@ -478,11 +571,35 @@ class HydraulicFracture(Poroelasticity):
         lower.axpy(dt, flow_on_u, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
         lower.scale(-G)
         T.scale(-G * G)
-        nest = PETSc.Mat().createNest([[self._A, self._load], [lower, T]], comm=self.comm)
+        biot, load, leak = self._A, self._load, []
+        if self.leakoff.into_matrix:  # the blocks of the class docstring
+            biot, load, leak = self._leak_blocks(lower)
+        nest = PETSc.Mat().createNest([[biot, load], [lower, T]], comm=self.comm)
         out = nest.convert("aij", out=PETSc.Mat() if out is None else out)
-        for m in (nest, T, Tw, flow_on_u, lower):
+        for m in (nest, T, Tw, flow_on_u, lower, *leak):
             m.destroy()
         return out
+
+    def _leak_blocks(self, lower: PETSc.Mat) -> tuple[PETSc.Mat, PETSc.Mat, list]:
+        """(J_biot, load) with the coupled leak-off's blocks added (new matrices), and
+        ``lower`` += G² diag(c) C in place; the list holds the matrices to destroy."""
+        G, dt = self.pressure_scale, self._dt
+        conductance = self._matrix_mean.createVecLeft()
+        conductance.array[:] = self.flow.leak_conductance(dt)  # c_i (m²/Pa)
+        weighted = self._matrix_mean.copy()
+        weighted.diagonalScale(conductance, None)  # diag(c) C
+        conductance.destroy()
+        different = PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN
+        lower.axpy(G * G, weighted, structure=different)
+        storage = self._matrix_mean.transposeMatMult(weighted)  # Cᵀ diag(c) C
+        storage.zeroRows(self._fixed_rows, diag=0.0)
+        biot = self._A.copy()
+        biot.axpy(-G * G, storage, structure=different)
+        source = weighted.transpose(PETSc.Mat())  # Cᵀ diag(c)
+        source.zeroRows(self._fixed_rows, diag=0.0)
+        load = self._load.copy()
+        load.axpy(G * G, source, structure=different)
+        return biot, load, [weighted, storage, source, biot, load]
 
     def _newton(self, drained: bool) -> StepReport:
         if self._dt == 0.0 or self.fixed_pressure:  # t = 0+ (no fluid injected yet) or no
@@ -501,7 +618,8 @@ class HydraulicFracture(Poroelasticity):
         load.scale(-self.pressure_scale)
         imap = self.W.dofmap.index_map
         rows = np.concatenate([bc.dof_indices()[0][: bc.dof_indices()[1]] for bc in bcs])
-        load.zeroRows((rows + imap.local_range[0]).astype(PETSc.IntType), diag=0.0)
+        self._fixed_rows = (rows + imap.local_range[0]).astype(PETSc.IntType)
+        load.zeroRows(self._fixed_rows, diag=0.0)
         if self._load is not None:
             self._load.destroy()
         self._load = load
@@ -558,6 +676,8 @@ class HydraulicFracture(Poroelasticity):
         else:
             self.injected_volume += sum(w.injected(self._t_old, self.time) for w in self.wells)
             self.leaked_volume += fracture.global_sum(self.comm, self._leak())
+            if self.leakoff.into_matrix:
+                self._previous_leak = self._distributed_leak()
         flow.previous_volume[: self.gamma.num_owned] = volume
         flow.previous_pressure.x.array[:] = flow.pressure.x.array
         self.update_fracture()

@@ -21,8 +21,10 @@ leak_i the volume leaked in the step:
 - Carter: q_L = 2 C_L / sqrt(t − t_0,i) (C_L per face, two faces; t_0,i the arrival of the
   fracture at vertex i), integrated exactly: leak_i = 4 C_L L_i (sqrt(t_{n+1} − t_0) −
   sqrt(t_n − t_0)).
-(Coupled leak-off into the matrix, λ_L (p_f − p_m) as a line source of the Biot equation, is
-the design's default and is still to be built: issue #4.)
+- Coupled: q_L = λ_L (p_f − p̄_m) through both faces together (λ_L in m/(Pa s)), backward
+  Euler and implicit in both pressures: leak_i = Δt λ_L L_i (p_f,i − p̄_m,i), p̄_m,i the
+  matrix pore pressure next to vertex i (its band mean, given by the coupling:
+  hfcoupled/coupling.py, where the same volume enters the Biot equation as a source).
 Pressure stabilisation: the aperture of a vertex is read off the displacement across a damage
 band some 4ℓ wide, so pressure modes shorter than ℓ open the band almost not at all, and a volume
 constraint per vertex (the storage term when the flow is slow: a closed crack, a viscous fluid,
@@ -86,8 +88,14 @@ class Fluid:
 
 @dataclass(frozen=True)
 class Leakoff:
-    model: str = "none"             # none | carter
-    carter_coefficient: float = 0.0  # C_L (m/s^0.5), Carter
+    model: str = "none"             # none | carter | coupled (config.LEAKOFF_MODELS)
+    carter_coefficient: float = 0.0  # C_L (m/s^0.5) per face, Carter
+    coefficient: float = 0.0         # λ_L (m/(Pa s)) of both faces together, coupled
+
+    @property
+    def into_matrix(self) -> bool:
+        """The leaked fluid enters the matrix (coupled, λ_L > 0)."""
+        return self.model == "coupled" and self.coefficient > 0
 
 
 class ReynoldsFlow:
@@ -146,15 +154,28 @@ class ReynoldsFlow:
         """L_i w_i (m²) at the owned vertices."""
         return self.lumped * self.aperture.x.array[: self.owned]
 
-    def leaked(self, t_old: float, t_new: float) -> np.ndarray:
-        """leak_i (m²) over [t_old, t_new] at the owned vertices."""
+    def leaked(self, t_old: float, t_new: float,
+               matrix_pressure: np.ndarray | None = None) -> np.ndarray:
+        """leak_i (m²) over [t_old, t_new] at the owned vertices; ``matrix_pressure`` p̄_m,i
+        (Pa, excess over the initial pore pressure, owned vertices): needed by the coupled
+        model, where the leak is that of the current p_f and p̄_m (backward Euler)."""
         n = self.owned
+        if self.leakoff.into_matrix:
+            return self.leak_conductance(t_new - t_old) * (self.pressure.x.array[:n]
+                                                           - matrix_pressure)
         if self.leakoff.model == "carter" and self.leakoff.carter_coefficient > 0:
             start = self.arrival[:n]
             root = np.sqrt(np.maximum(t_new - start, 0.0)) - np.sqrt(
                 np.maximum(t_old - start, 0.0))
             return 4 * self.leakoff.carter_coefficient * self.lumped * root
         return np.zeros(n)
+
+    def leak_conductance(self, dt: float) -> np.ndarray:
+        """Δt λ_L L_i (m²/Pa) at the owned vertices: ∂leak_i/∂p_f,i = −∂leak_i/∂p̄_m,i of the
+        coupled model (0 for the others)."""
+        if not self.leakoff.into_matrix:
+            return np.zeros(self.owned)
+        return dt * self.leakoff.coefficient * self.lumped
 
     def residual(self, dt: float, injected: np.ndarray, leak: np.ndarray) -> np.ndarray:
         """The step residual (m²) at the owned vertices; ``injected`` the injected volume per
@@ -175,10 +196,17 @@ class ReynoldsFlow:
         return b
 
     def jacobians(self, dt: float) -> tuple[PETSc.Mat, PETSc.Mat]:
-        """(∂R/∂p in m²/Pa, ∂/∂w of ∫ k ∂p ∂φ ds in m/s) of the step residual: assembled."""
+        """(∂R/∂p_f in m²/Pa, ∂/∂w of ∫ k ∂p ∂φ ds in m/s) of the step residual: assembled.
+        ∂R/∂p_f includes the coupled leak's Δt λ_L L_i (diagonal); its p̄_m derivative is the
+        coupling's (hfcoupled/coupling.py)."""
         T = fem_petsc.assemble_matrix(self.flux_pressure)
         T.assemble()
         T.scale(dt)
+        if self.leakoff.into_matrix:
+            diagonal = T.createVecLeft()
+            diagonal.array[:] = self.leak_conductance(dt)
+            T.setDiagonal(diagonal, addv=PETSc.InsertMode.ADD)
+            diagonal.destroy()
         if self.stabilizing_pressure is not None:
             S = fem_petsc.assemble_matrix(self.stabilizing_pressure)
             S.assemble()

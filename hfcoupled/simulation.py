@@ -154,7 +154,8 @@ def _build(case: config.Case, comm: MPI.Comm):
     if case["fracture.flow"] != "none":
         problem = coupling.HydraulicFracture(
             domain, rock, sides, fluid=fluid(case), leakoff=Leakoff(
-                case["leakoff.model"], case["leakoff.carter_coefficient"]),
+                case["leakoff.model"], case["leakoff.carter_coefficient"],
+                case["leakoff.coefficient"]),
             wells=wells(case), min_aperture=case["fracture.min_aperture"],
             ridge_threshold=case["fracture.ridge_threshold"], reach=case["fracture.reach"],
             tip_radius=2 * case["damage.length_scale"],

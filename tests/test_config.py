@@ -770,6 +770,11 @@ def test_a_hydraulic_case_is_valid_and_derives_its_defaults():
     assert case["fluid.consistency"] == case["fluid.viscosity"]
     assert case["damage.acceleration_depth"] == 2
     assert from_dict(MINIMAL)["damage.acceleration_depth"] == 0
+    # λ_L = 2 k/(μ b), b = core + 2ℓ/3 (AT1) or + ℓ (AT2)
+    k, mu = case["rock.permeability"], case["fluid.viscosity"]
+    assert case["leakoff.coefficient"] == pytest.approx(2 * k / (mu * (h + 2 * 0.02 / 3)))
+    at2 = from_dict(merged(HYDRAULIC, {"damage": {"functional": "AT2"}}))
+    assert at2["leakoff.coefficient"] == pytest.approx(2 * k / (mu * (h + 0.02)))
 
 
 @pytest.mark.parametrize("patch, fragments", [
@@ -791,7 +796,14 @@ def test_a_hydraulic_case_is_valid_and_derives_its_defaults():
      ["fluid.power_law_index = 0.8 is not allowed with fluid.rheology = 'newtonian'"]),
     ({"fluid": {"rheology": "power_law", "power_law_index": 1.5}},
      ["fluid.power_law_index = 1.5", "0 < value <= 1"]),
-    ({"leakoff": {"model": "coupled"}}, ["leakoff.model = 'coupled'", "must be one of none, carter"]),
+    ({"leakoff": {"model": "cake"}},
+     ["leakoff.model = 'cake'", "must be one of none, carter, coupled"]),
+    ({"leakoff": {"model": "coupled", "coefficient": -1e-12}},
+     ["leakoff.coefficient = -1e-12 m/(Pa s)", ">= 0"]),
+    ({"leakoff": {"model": "carter", "coefficient": 1e-12}},
+     ["leakoff.coefficient = 1e-12 m/(Pa s) is not allowed with leakoff.model = 'carter'"]),
+    ({"fracture": {"flow": "pressure"}, "wells": [], "leakoff": {"model": "coupled"}},
+     ["leakoff.model = 'coupled' is not allowed with fracture.flow = 'pressure'"]),
     ({"fracture": {"flow": "reynolds"}},
      ["fracture.flow = 'reynolds'", "must be one of none, pressure, lubrication"]),
     ({"fracture": {"ridge_threshold": 1.5}}, ["fracture.ridge_threshold = 1.5", "0 < value < 1"]),

@@ -50,7 +50,7 @@ def plate(width=2.0, ell=ELL, **extra):
 
 
 def directional_errors(table, rng, relative=1e-6):
-    """max over u-, p_f- and mixed directions of |J v − (R(x+v) − R(x−v))/2| / |J v|."""
+    """|J v − (R(x+v) − R(x−v))/2| / |J v| for v along (u, p_m), p_f, p_m and all of x."""
     problem, field = simulation.build_problem(config.from_dict(table))
     hfcoupled.coupling.staggered(problem, field, problem.apply_load, 1e-4, 200)
     problem.commit_step()
@@ -70,13 +70,16 @@ def directional_errors(table, rng, relative=1e-6):
                             for bc in problem._current_bcs])
     fixed = fixed[fixed < n]
     errors = []
-    for block in ("u", "p_f", "all"):
+    pore_pressure = problem._p_dofs[problem._p_dofs < n]
+    for block in ("u", "p_f", "p_m", "all"):
         v = X.duplicate()
         v.array[:] = rng.standard_normal(len(v.array))
         if block == "u":
             v.array[n:] = 0
         if block == "p_f":
             v.array[:n] = 0
+        if block == "p_m":
+            v.array[np.setdiff1d(np.arange(len(v.array)), pore_pressure)] = 0
         v.array[fixed] = 0
         v.scale(relative * X.norm() / v.norm())
         Jv, plus, minus = X.duplicate(), X.duplicate(), X.duplicate()
