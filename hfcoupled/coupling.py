@@ -413,9 +413,21 @@ class HydraulicFracture(Poroelasticity):
         weight.reciprocal()
         mean.diagonalScale(weight, None)
         weight.destroy()
+        # without the explicit zeros of the displacement columns (B's sparsity is the mixed
+        # space's): Cᵀ diag(c) C would couple every dof of the band (measured: 6 times the
+        # nonzeros of the (u, p_m, p_f) matrix, 2 times its LU time)
+        indptr, indices, values = mean.getValuesCSR()
+        mean.destroy()
+        kept = values != 0
+        rows = np.repeat(np.arange(len(indptr) - 1), np.diff(indptr))[kept]
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=len(indptr) - 1))])
         if self._matrix_mean is not None:
             self._matrix_mean.destroy()
-        self._matrix_mean = mean
+        self._matrix_mean = PETSc.Mat().createAIJ(
+            size=((self.gamma.num_owned, self.gamma.num_global),
+                  (self._num_owned, self.W.dofmap.index_map.size_global)),
+            csr=(indptr.astype(PETSc.IntType), indices[kept].astype(PETSc.IntType),
+                 values[kept]), comm=self.comm)
 
     def _distributed_leak(self) -> np.ndarray:
         """l_n = Cᵀ leak_n (m²): the step's leaked volume per owned state dof (nonzero at the

@@ -97,17 +97,26 @@ def directional_errors(table, rng, relative=1e-6):
 
 @pytest.mark.parametrize("fluid", [{}, {"fluid__rheology": "power_law",
                                         "fluid__power_law_index": 0.6,
-                                        "fluid__consistency": 0.05}])
+                                        "fluid__consistency": 0.05},
+                                   {"leakoff__model": "coupled", "leakoff__coefficient": 1e-9,
+                                    "rock__permeability": 1e-15}])
 def test_monolithic_jacobian_is_exact(fluid):
     """Measured 1e-9 for perturbations of 1e-6 of the state: round-off of the differences.
-    A missing block (the aperture's dependence of the flow term, the face load) is O(1)."""
+    A missing block (the aperture's dependence of the flow term, the face load) is O(1).
+    Coupled leak-off (λ_L = 1e-9 m/(Pa s): about a tenth of the step's storage): measured
+    3e-9; without its p_f diagonal 3e-2 (p_f direction), its ∂R_f/∂p_m 7e-4 and its
+    ∂R_biot/∂p_m 2e-4 (p_m direction), its ∂R_biot/∂p_f 7e-3 (p_f direction)."""
     errors = directional_errors(plate(**fluid), np.random.default_rng(7))
     assert max(errors) < 1e-6
 
 
 @pytest.mark.parametrize("leakoff", [{}, {"leakoff__model": "carter",
-                                          "leakoff__carter_coefficient": 1e-6}])
+                                          "leakoff__carter_coefficient": 1e-6},
+                                      {"leakoff__model": "coupled",
+                                       "rock__permeability": 1e-15}])
 def test_injection_conserves_the_fluid_mass(leakoff):
+    """Coupled: λ_L its default 2 k/(μ b) (8.6e-11 m/(Pa s)); the volumes are booked exactly
+    (measured mass balance 1e-14)."""
     result = hfcoupled.run(config.from_dict(plate(**leakoff)), quiet=True)
     ts = result.timeseries
     assert ts.column("time")[-1] == pytest.approx(3e-3, rel=1e-12)
@@ -119,10 +128,15 @@ def test_injection_conserves_the_fluid_mass(leakoff):
     assert np.allclose(stored - initial, injected, rtol=1e-3, atol=0)
     assert (ts.column("well_pressure_0")[1:] > 0.5e6).all()   # injection raises the pressure
     assert result.summary["fracture"]["mass_balance_error_max"] < 1e-3
-    if leakoff:  # Carter on an unchanged Γ_h reached at t = 0: 4 C_L |Γ_h| sqrt(t) exactly
+    model = leakoff.get("leakoff__model", "none")
+    if model == "carter":  # on an unchanged Γ_h reached at t = 0: 4 C_L |Γ_h| sqrt(t) exactly
         assert (ts.column("fracture_length") == ts.column("fracture_length")[0]).all()
         expected = 4 * 1e-6 * ts.column("fracture_length") * np.sqrt(ts.column("time"))
         assert np.allclose(ts.column("leaked_volume"), expected, rtol=1e-10, atol=0)
+    elif model == "coupled":
+        leaked = ts.column("leaked_volume")
+        assert (np.diff(leaked) > 0).all() and leaked[-1] > 0.01 * injected[-1]
+        assert np.abs(ts.column("mass_balance_error")).max() < 1e-10
     else:
         assert (ts.column("leaked_volume") == 0).all()
 
