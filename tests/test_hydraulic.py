@@ -106,8 +106,9 @@ def test_monolithic_jacobian_is_exact(fluid):
     Coupled leak-off (λ_L = 1e-9 m/(Pa s): about a tenth of the step's storage): measured
     3e-9; without its p_f diagonal 3e-2 (p_f direction), its ∂R_f/∂p_m 1e-3 and its
     ∂R_biot/∂p_m 3e-4 (p_m direction), its ∂R_biot/∂p_f 7e-3 (p_f direction). The (u, p_m)
-    and mixed directions of this check are at a kink for some seeds (seen for about half of
-    the seeds 0–7, 1 and 2 ranks, with or without leak-off: 3e-4 to 9e-3); seed 7 is not."""
+    and mixed directions of this check cross a kink for some seeds (about half of the seeds
+    0–7, 1 and 2 ranks, with or without leak-off: 3e-4 to 9e-3; a kink, not a missing term:
+    seed 4 gives 1.4e-3 at perturbations of 1e-6, 3e-10 at 1e-7); seed 7 does not."""
     errors = directional_errors(plate(**fluid), np.random.default_rng(7))
     assert max(errors) < 1e-6
 
