@@ -363,7 +363,7 @@ class HydraulicFracture(Poroelasticity):
 
     def _assemble_residual(self, bcs) -> float:
         """The Biot residual minus the face load (M_Γ A)ᵀ (p_f − α p_0) plus the coupled
-        leak-off's source G (θ/Δt) Cᵀ leak (class docstring), on free rows."""
+        leak-off's source G (l_n − (a_2/a_0) l_{n−1}) (class docstring), on free rows."""
         super()._assemble_residual(bcs)
         flow = self.flow
         values = flow.pressure.x.petsc_vec.copy()
