@@ -516,10 +516,14 @@ class KGDVerification(Verification):
         row = (time, effective, self.half_length(), aperture, pressure - self.closure)
         self.history.append(row)
         sol = self.solution
+        if effective <= 0:  # t = 0, no fluid in the initial crack: the solution's start,
+            references = (0.0, 0.0, 0.0)  # l = w = 0 (its pressure is unbounded there)
+        else:
+            references = (sol.half_length(effective), sol.inlet_opening(effective),
+                          sol.inlet_pressure(effective))
         return {"effective_time": effective, "half_length": row[2],
-                "half_length_reference": sol.half_length(effective),
-                "inlet_opening_reference": sol.inlet_opening(effective),
-                "inlet_net_pressure_reference": sol.inlet_pressure(effective)}
+                **dict(zip(("half_length_reference", "inlet_opening_reference",
+                            "inlet_net_pressure_reference"), references))}
 
     def summary(self):
         t, te, length, opening, pressure = np.array(self.history).T
@@ -553,7 +557,8 @@ class KGDVerification(Verification):
 
         t, te, length, opening, pressure = np.array(self.history).T
         sol = self.solution
-        fine = np.geomspace(te[0], te[-1], 200)
+        first = te[te > 0][0]  # te = 0 at t = 0 when the initial crack holds no fluid
+        fine = np.geomspace(first, te[-1], 200)
         fig, axes = plt.subplots(1, 4, figsize=(17, 4))
         series = [("half-length l [m]", length, sol.half_length),
                   ("inlet opening w(0) [mm]", opening * 1e3,
@@ -564,7 +569,7 @@ class KGDVerification(Verification):
             ax.plot(te, values, "o", ms=3, label="hfcoupled")
             ax.plot(fine, [exact(x) for x in fine], "-", label=sol.regime)
             ax.axvline(te[0] + 0.5 * (t[-1] - t[0]), color="0.6", lw=0.8, ls=":")
-            if te[-1] > 3 * te[0]:
+            if te[-1] > 3 * first:
                 ax.set_xscale("log")
             ax.set_xlabel("t + V0/Q0 [s]")
             ax.set_ylabel(label)
