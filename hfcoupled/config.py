@@ -116,11 +116,14 @@ def _keys() -> list[Key]:
         K("domain.structured", bool, False, "-", "true | false",
           "Structured (right-diagonal) triangles instead of gmsh's unstructured ones."),
         K("domain.refinements", list, [], "m",
-          "array of tables {start = [x, y], end = [x, y], mesh_size, width}",
+          "array of tables {start = [x, y], end = [x, y], mesh_size, width, embed = false}",
           "Local refinement (unstructured meshes): triangles of size mesh_size (m) within width "
           "(m) of the segment start–end, growing by 0.2 m per m of distance to "
           "domain.mesh_size beyond; e.g. along the expected path of a fracture, where damage "
-          "needs h of a fraction of damage.length_scale."),
+          "needs h of a fraction of damage.length_scale. embed = true also makes the segment "
+          "a line of mesh edges, for a benchmark whose crack path is known (KGD): the grown "
+          "crack's ridge, and the lubrication mesh along it, are then straight instead of "
+          "zig-zagging between the vertices of an unstructured band."),
         # --- rock
         K("rock.young_modulus", float, 30e9, "Pa", "> 0", "Drained Young's modulus E.", _positive),
         K("rock.poisson_ratio", float, 0.25, "-", "-1 < value < 0.5",
@@ -275,6 +278,14 @@ def _keys() -> list[Key]:
           "give its aperture. Default: 2 damage.length_scale + 2 h (the AT1 band half-width "
           "plus two cells).", _positive,
           derived=lambda c: 2 * c["damage.length_scale"] + 2 * damage_mesh_size(c)),
+        K("fracture.broken_core", float, _REQUIRED, "m", ">= 0",
+          "Half-width of the fully broken core (d = 1, the optimal profile beyond, as for "
+          "damage.initial_cracks) imposed along the lubrication mesh whenever it grows, except "
+          "within broken_core + damage.length_scale of its tips, where the damage evolves "
+          "freely. Without it the grown crack keeps cells of a few per cent stiffness along "
+          "its ridge that hold it shut against the fluid (hfcoupled/coupling.py, "
+          "HydraulicFracture.broken_segments). 0: none. Default: damage.initial_crack_core.",
+          _nonnegative, derived=lambda c: c["damage.initial_crack_core"]),
         K("leakoff.model", str, "none", "-", " | ".join(LEAKOFF_MODELS),
           "Fluid loss from the fracture (per unit length, both faces): none; "
           "carter: 2 C_L/sqrt(t − t_0) (t_0: when the fracture reached the point), lost; "
@@ -835,10 +846,15 @@ def _check_refinements(c: "Case") -> list[str]:
                       "refinement needs an unstructured (gmsh) mesh")
     for i, band in enumerate(c["domain.refinements"]):
         where = f"domain.refinements[{i}]"
-        if not isinstance(band, dict) or set(band) != {"start", "end", "mesh_size", "width"}:
+        if not isinstance(band, dict) or not (
+                {"start", "end", "mesh_size", "width"} <= set(band)
+                <= {"start", "end", "mesh_size", "width", "embed"}):
             errors.append(f"{where} = {band!r} is not allowed: must be a table "
-                          "{start = [x, y], end = [x, y], mesh_size, width}")
+                          "{start = [x, y], end = [x, y], mesh_size, width[, embed]}")
             continue
+        if not isinstance(band.get("embed", False), bool):
+            errors.append(f"{where}.embed = {band['embed']!r} is not allowed: must be true or "
+                          "false")
         errors += [e for end in ("start", "end")
                    if (e := _point_error(f"{where}.{end}", band[end], width, height))]
         size = band["mesh_size"]

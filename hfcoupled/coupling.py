@@ -115,6 +115,7 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
             if change > 0:
                 _add(report, problem.resolve())
             if problem.update_fracture():  # the damage ridge grew: solve again on the new Γ_h
+                field.break_along(problem.broken_segments(), problem.core)
                 _add(report, problem.resolve())
                 anderson = _Anderson(field, acceleration_depth) if anderson else None
                 continue
@@ -243,7 +244,8 @@ class HydraulicFracture(Poroelasticity):
 
     def __init__(self, domain, rock, sides, *, fluid: Fluid, leakoff: Leakoff,
                  wells: list[Well], min_aperture: float, ridge_threshold: float,
-                 reach: float, tip_radius: float, initial_fracture_pressure: float = 0.0,
+                 reach: float, tip_radius: float, core: float = 0.0, core_margin: float = 0.0,
+                 initial_fracture_pressure: float = 0.0,
                  pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),
                  options_prefix: str = "biot_", fracture_linear_solver: str = "mumps",
                  **kwargs):
@@ -279,6 +281,7 @@ class HydraulicFracture(Poroelasticity):
         self.fluid, self.leakoff, self.wells = fluid, leakoff, wells
         self.min_aperture, self.ridge_threshold = min_aperture, ridge_threshold
         self.reach, self.tip_radius = reach, tip_radius
+        self.core, self.core_margin = core, core_margin  # m, see broken_segments
         self.initial_fracture_pressure = initial_fracture_pressure  # Pa, absolute
         self.fixed_pressure = fixed_pressure
         self.pressure_stabilization = pressure_stabilization  # β ℓ/E' (m/Pa), lubrication.py
@@ -293,13 +296,20 @@ class HydraulicFracture(Poroelasticity):
         self._snes = self._load = self._X = self._F = self._J = None
 
     # ------------------------------------------------------------------ Γ_h
-    def update_fracture(self) -> bool:
+    def update_fracture(self, reroute: bool = False) -> bool:
         """Extract Γ_h from the damage; rebuild it (carrying p_f, the vertex volumes and the
-        arrival times over) if its edges changed. Returns True if it was rebuilt."""
+        arrival times over) if its edges changed. Returns True if it was rebuilt.
+
+        Within a step Γ_h only grows (``fracture.ridge_network`` with the current Γ_h as
+        ``previous``), so that the staggered iterations cannot flip it back and forth. With
+        ``reroute`` (between steps) it is extracted afresh from the step's damage: a path that
+        an early, partly grown band sent through a vertex off the ridge would otherwise stay
+        in Γ_h for good, and its aperture there, ~0, blocks the flow (seen in a KGD trial: a
+        1.3 MPa pressure drop across one such vertex, the fluid held back from the tip)."""
         sources = np.array([w.position for w in self.wells] + self.seeds).reshape(-1, 2)
+        previous = self.gamma.network if self.gamma is not None and not reroute else None
         network = fracture.ridge_network(self.damage, sources, self.ridge_threshold,
-                                         self.tip_radius, self.tip_radius,
-                                         self.gamma.network if self.gamma else None)
+                                         self.tip_radius, self.tip_radius, previous)
         if self.gamma is not None and network.same_edges(self.gamma.network):
             return False
         if len(network.edges) == 0:
@@ -345,6 +355,31 @@ class HydraulicFracture(Poroelasticity):
             flow.previous_pressure.x.array[:] = flow.pressure.x.array
         self._create_snes()
         return True
+
+    def broken_segments(self) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+        """The edges of Γ_h (m) to be broken through, with a core of half-width ``core``:
+        those whose vertices both lie farther than ``core_margin`` from every tip of Γ_h (a
+        vertex with one edge); none if ``core`` is 0.
+
+        The damage solve breaks a band whose ridge is one vertex wide: the cells along it keep
+        a stiffness (1 − d)² of a few per cent, which on a mesh of h ~ ℓ/2 holds the crack
+        shut against its fluid (seen in a KGD trial: the aperture fell from 3e-5 m on the
+        cored initial crack to 5e-6 m on the grown part, and the fluid could not follow the
+        tip). Behind the tip the band is broken through as the initial cracks are
+        (damage.initial_crack_core); within ``core_margin`` of a tip the damage evolves
+        freely (with a margin of core + ℓ the cored profile raises d at the tip to at most
+        (1 − 1/2)² = 0.25 (AT1), below the ridge threshold: the coring cannot move a tip).
+        """
+        network = self.gamma.network if self.gamma is not None else None
+        if self.core <= 0 or network is None or len(network.edges) == 0:
+            return []
+        degree = np.bincount(network.edges.ravel(), minlength=len(network.points))
+        tips = network.points[degree == 1]
+        ends = network.points[network.edges]  # (edges, 2, 2)
+        if len(tips):
+            gap = np.linalg.norm(ends[:, :, None, :] - tips[None, None], axis=-1).min(axis=(1, 2))
+            ends = ends[gap > self.core_margin]
+        return [(tuple(a), tuple(b)) for a, b in ends.tolist()]
 
     def _well_dofs(self, gamma) -> list[int]:
         """The global Γ_h dof of each well (−1: not on Γ_h)."""
@@ -675,7 +710,11 @@ class HydraulicFracture(Poroelasticity):
         return super().apply_load()
 
     def step(self, dt: float) -> StepReport:
+        """One step; Γ_h is first extracted afresh from the last step's damage (rerouted, see
+        :meth:`update_fracture`), here rather than when that step is accepted so that the
+        step's record (its fracture volume, measured on Γ_h) is of the Γ_h it was solved on."""
         self._dt, self._t_old = dt, self.time
+        self.update_fracture(reroute=True)
         return super().step(dt)
 
     def commit_step(self) -> None:

@@ -165,6 +165,7 @@ class DamageField:
         self.space = fem.functionspace(mesh, ("Lagrange", 1))
         self.d = fem.Function(self.space, name="d")
         self.lower = fem.Function(self.space)
+        self.committed = np.zeros_like(self.lower.x.array)  # the last accepted step's d
         self.upper = fem.Function(self.space)
         self.upper.x.array[:] = 1.0
 
@@ -216,26 +217,43 @@ class DamageField:
         """
         if not segments:
             return
+        self.d.x.array[:] = np.maximum(self.d.x.array, amplitude * self._profile(segments, core))
+        self.commit()
+
+    def break_along(self, segments, core: float) -> None:
+        """Within a step: d and its lower bound raised to the cored profile of
+        :meth:`add_cracks` around ``segments`` (m) — the fracture behind the tips of a
+        fluid-driven crack (:meth:`hfcoupled.coupling.HydraulicFracture.broken_segments`).
+        Not committed: :meth:`reset` (a failed step) undoes it."""
+        if not segments:
+            return
+        profile = self._profile(segments, core)
+        self.d.x.array[:] = np.maximum(self.d.x.array, profile)
+        self.lower.x.array[:] = np.maximum(self.lower.x.array, profile)
+        self.lower.x.petsc_vec.stateIncrease()
+
+    def _profile(self, segments, core: float) -> np.ndarray:
         ell = self.model.length_scale
         if not isinstance(ell, (int, float)):
             raise ValueError("initial damage (damage.initial_cracks, natural_fractures seeded as "
-                             "damage) needs a uniform damage.length_scale")
+                             "damage, the cored fracture of a fluid-driven crack) needs a uniform "
+                             "damage.length_scale")
         x = self.space.tabulate_dof_coordinates()[:, :2]
         r = np.maximum(distance_to_segments(x, segments) - core, 0.0)
         if self.model.model == "AT1":
-            profile = np.where(r < 2 * ell, (1 - r / (2 * ell)) ** 2, 0.0)
-        else:
-            profile = np.exp(-r / ell)
-        self.d.x.array[:] = np.maximum(self.d.x.array, amplitude * profile)
-        self.commit()
+            return np.where(r < 2 * ell, (1 - r / (2 * ell)) ** 2, 0.0)
+        return np.exp(-r / ell)
 
     def commit(self) -> None:
         self.lower.x.array[:] = self.d.x.array
         self.lower.x.petsc_vec.stateIncrease()  # numpy wrote behind PETSc's back
+        self.committed[:] = self.d.x.array
 
     def reset(self) -> None:
         """Back to the last committed damage (after a failed step)."""
-        self.d.x.array[:] = self.lower.x.array
+        self.d.x.array[:] = self.committed
+        self.lower.x.array[:] = self.committed
+        self.lower.x.petsc_vec.stateIncrease()
 
     def max_change(self, previous: np.ndarray) -> float:
         """max |d − previous| over the mesh."""

@@ -119,7 +119,9 @@ def _build(case: config.Case, comm: MPI.Comm):
                         for r in case["domain.refinements"])
     cracks = [(tuple(c["start"]), tuple(c["end"])) for c in case["damage.initial_cracks"]]
     flaws = natural_fractures.from_case(case)
-    embedded = cracks + [segment for flaw in flaws for segment in flaw.segments]
+    embedded = cracks + [segment for flaw in flaws for segment in flaw.segments] + [
+        (tuple(r["start"]), tuple(r["end"])) for r in case["domain.refinements"]
+        if r.get("embed", False)]
     domain = meshing.rectangle(comm, case["domain.width"], case["domain.height"],
                                case["domain.mesh_size"], case["domain.structured"], refinements,
                                () if case["domain.structured"] else tuple(embedded))
@@ -158,7 +160,8 @@ def _build(case: config.Case, comm: MPI.Comm):
                 case["leakoff.coefficient"]),
             wells=wells(case), min_aperture=case["fracture.min_aperture"],
             ridge_threshold=case["fracture.ridge_threshold"], reach=case["fracture.reach"],
-            tip_radius=2 * case["damage.length_scale"],
+            tip_radius=2 * case["damage.length_scale"], core=case["fracture.broken_core"],
+            core_margin=case["fracture.broken_core"] + case["damage.length_scale"],
             initial_fracture_pressure=case["fracture.initial_pressure"],
             pressure_stabilization=case["fracture.pressure_stabilization"]
             * case["damage.length_scale"] * (1 - rock.poisson_ratio**2) / rock.young_modulus,

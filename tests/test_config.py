@@ -654,7 +654,11 @@ BAND = {"start": [0.2, 0.5], "end": [0.8, 0.5], "mesh_size": 0.01, "width": 0.02
 
 @pytest.mark.parametrize("band, fragments", [
     ({"start": [0.2, 0.5], "end": [0.8, 0.5]}, ["domain.refinements[0] = ", "is not allowed",
-                                                "{start = [x, y], end = [x, y], mesh_size, width}"]),
+                                                "{start = [x, y], end = [x, y], mesh_size, "
+                                                "width[, embed]}"]),
+    ({**BAND, "embed": "yes"}, ["domain.refinements[0].embed = 'yes' is not allowed",
+                                "true or false"]),
+    ({**BAND, "spacing": 1.0}, ["domain.refinements[0] = ", "is not allowed"]),
     ({**BAND, "end": [1.5, 0.5]}, ["domain.refinements[0].end = [1.5, 0.5] m is not allowed",
                                    "inside [0, 1.0] x [0, 1.0]"]),
     ({**BAND, "mesh_size": 0.0}, ["domain.refinements[0].mesh_size = 0.0 m is not allowed",

@@ -261,3 +261,42 @@ def test_viscous_injection_into_a_closed_crack_keeps_a_smooth_pressure():
     second = np.abs(p[1:-1] - (p[:-2] + p[2:]) / 2)
     away = np.abs(x[1:-1]) > 2.5 * H                   # beyond the well's neighbours
     assert second[away].max() < 0.05 * rise
+
+
+def test_a_grown_fracture_is_broken_through_behind_its_tips():
+    """Γ_h grown by a band whose ridge alone is broken (d = 1 on the line, the optimal profile
+    across it) gets the cored profile of the initial cracks behind its tips (d = 1 within the
+    core, h here), on its edges farther than core + ℓ from the tips: the last ℓ/2 before a tip
+    keeps its damage, so the coring cannot move a tip; a failed step's reset undoes it."""
+    table = plate()
+    table["domain"]["refinements"][0]["embed"] = True  # vertices all along the line
+    problem, field = simulation.build_problem(config.from_dict(table))
+    hfcoupled.coupling.staggered(problem, field, problem.apply_load, 1e-4, 200)
+    problem.commit_step()
+    c = 1.0
+    field.add_cracks([((c - 2 * A, c), (c + 2 * A, c))])  # the grown band, without a core
+    assert problem.update_fracture()
+    tips = problem.gamma.network.points[:, 0]
+    assert tips.max() == pytest.approx(c + 2 * A, abs=H) and tips.min() == pytest.approx(
+        c - 2 * A, abs=H)
+    before = field.d.x.array.copy()
+    core, margin = problem.core, problem.core_margin
+    assert core == pytest.approx(H) and margin == pytest.approx(H + ELL)
+    field.break_along(problem.broken_segments(), core)
+    x = field.space.tabulate_dof_coordinates()
+    owned = field.space.dofmap.index_map.size_local
+    near = (np.abs(x[:owned, 1] - c) < 0.9 * core) & (np.abs(x[:owned, 1] - c) > 0.1 * core)
+    behind = near & (np.abs(x[:owned, 0] - c) > A + 2 * H) & (
+        np.abs(x[:owned, 0] - c) < 2 * A - margin - H)
+    at_tip = near & (np.abs(x[:owned, 0] - c) > 2 * A - ELL / 2)  # the cored profile's
+    # reach beyond the last cored edge (margin − core = ℓ from the tip) stops short of these
+    comm = problem.comm
+    count = lambda mask: comm.allreduce(int(mask.sum()), op=MPI.SUM)
+    assert count(behind) > 10 and count(at_tip) > 2
+    assert count(behind & (before[:owned] < 0.9)) > 5          # partly intact before
+    assert count(behind & (field.d.x.array[:owned] < 1.0)) == 0  # broken through after
+    assert count(at_tip & (field.d.x.array[:owned] != before[:owned])) == 0
+    assert np.all(field.lower.x.array >= field.d.x.array - 1e-15)
+    field.reset()
+    assert np.array_equal(field.d.x.array, before)
+    assert np.array_equal(field.lower.x.array, before)

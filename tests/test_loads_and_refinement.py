@@ -117,3 +117,27 @@ def test_pressurised_band_satisfies_clapeyron(comm):
     # would leave this range. The opening at resolution is issue #4's Sneddon verification.
     sneddon = 2 * np.pi * p * a**2 / (1e10 / 0.96)
     assert 0.5 * sneddon < volume < 1.5 * sneddon
+
+
+def test_an_embedded_refinement_is_a_line_of_nodes_through_an_initial_crack(comm):
+    """domain.refinements[i].embed: the band's axis becomes mesh edges, also where it overlaps
+    an initial crack (embedded too); without embed only the crack is a line of nodes."""
+    def nodes_on_axis(embed):
+        case = config.from_dict({
+            "domain": {"width": 1.0, "height": 1.0, "mesh_size": 0.1, "refinements": [
+                {"start": [0.2, 0.5], "end": [0.8, 0.5], "mesh_size": 0.02, "width": 0.04,
+                 "embed": embed}]},
+            "damage": {"model": "local", "length_scale": 0.04,
+                       "initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.5]}]},
+            "boundary": {"bottom": {"mechanical": "fixed"}}})
+        problem, _ = simulation.build_problem(case, comm)
+        msh = problem.domain.mesh
+        x = msh.geometry.x[: msh.geometry.index_map().size_local]
+        on = x[(np.abs(x[:, 1] - 0.5) < 1e-12) & (x[:, 0] > 0.05) & (x[:, 0] < 0.95), 0]
+        return np.unique(np.round(np.concatenate(comm.allgather(on)), 12))
+
+    xs = nodes_on_axis(True)
+    assert xs[0] == pytest.approx(0.2) and xs[-1] == pytest.approx(0.8)
+    assert np.diff(xs).max() < 1.5 * 0.02
+    plain = nodes_on_axis(False)
+    assert plain.min() == pytest.approx(0.4) and plain.max() == pytest.approx(0.6)
