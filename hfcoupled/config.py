@@ -953,7 +953,26 @@ def _kgd_checks(c: Case) -> list[str]:
     if len(c["damage.initial_cracks"]) != 1:
         errors.append(f"damage.initial_cracks has {len(c['damage.initial_cracks'])} cracks: "
                       "case.benchmark = 'kgd' needs exactly one, through the well")
+    elif len(wells) == 1 and "position" in wells[0] and kgd_mirrored(c):
+        crack = c["damage.initial_cracks"][0]
+        if c["boundary.left.mechanical"] != "roller":
+            errors.append(f"wells[0].position = {wells[0]['position']!r} is on the left side: "
+                          "case.benchmark = 'kgd' then models one wing of the fracture, the "
+                          "left side its symmetry line, which needs boundary.left.mechanical = "
+                          f"'roller' (not {c['boundary.left.mechanical']!r})")
+        if crack["start"] != wells[0]["position"] or crack["end"][1] != crack["start"][1] \
+                or crack["end"][0] <= crack["start"][0]:
+            errors.append(f"damage.initial_cracks[0] = {crack!r} is not allowed with the well "
+                          "on the left side (one wing of a KGD fracture): it must start at "
+                          "the well and run along +x")
     return errors
+
+
+def kgd_mirrored(c: "Case") -> bool:
+    """A KGD case whose well lies on the left side (x = 0): the domain is the right half of
+    the plane, its left side the symmetry line, and the run models one wing (its well rate
+    is half the total)."""
+    return float(c["wells"][0]["position"][0]) == 0.0
 
 
 @dataclass(frozen=True)

@@ -167,7 +167,7 @@ def _build(case: config.Case, comm: MPI.Comm):
             * case["damage.length_scale"] * (1 - rock.poisson_ratio**2) / rock.young_modulus,
             fixed_pressure=case["fracture.flow"] == "pressure",
             fracture_linear_solver=case["solver.fracture_linear"],
-            seeds=[tuple((np.add(a, b) / 2).tolist()) for a, b in cracks], **common)
+            seeds=_crack_seeds(cracks, [w.position for w in wells(case)]), **common)
     else:
         problem = Poroelasticity(domain, rock, sides,
                                  crack_pressure=case["damage.crack_pressure"],
@@ -181,6 +181,17 @@ def _build(case: config.Case, comm: MPI.Comm):
             if flaw.seed == "damage":
                 field.add_cracks(flaw.segments, 0.0, flaw.damage)
     return problem, field, multipliers, weak_bands
+
+
+def _crack_seeds(cracks, well_positions) -> list[tuple[float, float]]:
+    """Midpoints (m) of the initial cracks no well lies on: Γ_h is grown from the wells and
+    from these, so that a crack without a well is part of it too. (A crack's own midpoint as a
+    source beside its well would cut the well off Γ_h where the well is at the crack's end,
+    as in a one-wing KGD model: the paths from the tip would end at the nearer midpoint.)"""
+    points = np.asarray(well_positions, float).reshape(-1, 2)
+    return [tuple((np.add(a, b) / 2).tolist()) for a, b in cracks
+            if not len(points) or natural_fractures.distance_to_segments(
+                points, [(a, b)]).min() > 1e-9]
 
 
 def fluid(case: config.Case) -> Fluid:

@@ -449,6 +449,12 @@ class KGDVerification(Verification):
     - power-law fluid, no leak-off: the power-law M vertex (l within 5 %);
     - Carter leak-off: the leak-off-dominated limit l = Q0 sqrt(t)/(2π C_L) (l within 5 %).
 
+    With the well on the left side (x = 0, a roller: :func:`hfcoupled.config.kgd_mirrored`)
+    the domain is the right half of the plane and the run one wing of the fracture: the well's
+    rate is half the total (Q0 = 2 × rate), l is the extent of Γ_h from the well, and the
+    fluid volumes are doubled for t_eff. The symmetry then holds by construction; in the whole
+    plane one wing can run ahead of the other (seen on h = ℓ: 0.17 against 0.11 m).
+
     The run starts from an initial crack holding the fluid volume V_0 of its initial pressure;
     the references are taken at the same fluid volume, t_eff = t + V_0/Q0 (they start from
     nothing at t = 0), and the errors over the second half of the run, t >= time.end/2, when
@@ -465,8 +471,12 @@ class KGDVerification(Verification):
         from .damage import plane_strain_modulus
 
         self.case, self.problem = case, problem
+        from .config import kgd_mirrored
+
         well = case["wells"][0]
-        self.rate = float(well["rate"])
+        self.mirrored = kgd_mirrored(case)
+        self.wings = 1 if self.mirrored else 2  # wings in the domain
+        self.rate = float(well["rate"]) * (2 if self.mirrored else 1)  # Q0, both wings
         e_prime = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
         toughness = analytical.scaled_toughness(case["rock.fracture_toughness"])
         self.closure = case["insitu.s_hmin"]  # isotropic (config checks): σ_n on the crack
@@ -508,11 +518,11 @@ class KGDVerification(Verification):
 
     def half_length(self) -> float:
         s = (np.asarray(self.problem.gamma.all_points) - self.well) @ self.direction
-        return float(s.max() - s.min()) / 2
+        return float(s.max() - s.min()) / self.wings
 
     def record(self, time, problem):
         pressure, aperture = problem.well_values()[0]
-        effective = time + problem.initial_volume / self.rate
+        effective = time + problem.initial_volume * (2 / self.wings) / self.rate
         row = (time, effective, self.half_length(), aperture, pressure - self.closure)
         self.history.append(row)
         sol = self.solution
@@ -539,6 +549,8 @@ class KGDVerification(Verification):
                   for k, tol in self.tolerances.items()}
         points, aperture = self.problem.gamma.gathered(self.problem.flow.aperture.x.array)
         s = (points - self.well) @ self.direction
+        if self.mirrored:  # the other wing, by symmetry
+            s, aperture = np.concatenate([s, -s]), np.concatenate([aperture, aperture])
         self.profile = (s, aperture, te[-1])
         out = {"benchmark": "kgd", "regime": self.regime, "solution": sol.regime,
                "total_rate_m2_per_s": self.rate, "dimensionless_toughness_K_m": self.km,

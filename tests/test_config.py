@@ -861,6 +861,31 @@ def test_kgd_benchmark_preconditions(patch, fragments):
         assert fragment in message
 
 
+ONE_WING = merged(HYDRAULIC, {
+    "case": {"benchmark": "kgd"}, "wells": [{"position": [0.0, 0.5], "rate": 1e-4}],
+    "damage": {"initial_cracks": [{"start": [0.0, 0.5], "end": [0.1, 0.5]}]},
+    "boundary": {"left": {"mechanical": "roller"}, "bottom": {"mechanical": "roller"}}})
+
+
+def test_a_kgd_well_on_the_left_side_models_one_wing():
+    case = from_dict(ONE_WING)
+    assert config.kgd_mirrored(case) and not config.kgd_mirrored(
+        from_dict(merged(HYDRAULIC, {"case": {"benchmark": "kgd"}})))
+
+
+@pytest.mark.parametrize("patch, fragments", [
+    ({"boundary": {"left": {"mechanical": "free"}}},
+     ["wells[0].position = [0.0, 0.5] is on the left side", "one wing",
+      "needs boundary.left.mechanical = 'roller' (not 'free')"]),
+    ({"damage": {"initial_cracks": [{"start": [0.0, 0.45], "end": [0.1, 0.45]}]}},
+     ["damage.initial_cracks[0] = ", "must start at the well and run along +x"]),
+])
+def test_a_one_wing_kgd_needs_its_symmetry_line(patch, fragments):
+    message = error_of(merged(ONE_WING, patch))
+    for fragment in fragments:
+        assert fragment in message
+
+
 # ---------------------------------------------------------------------------
 # natural fractures
 # ---------------------------------------------------------------------------
