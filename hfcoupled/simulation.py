@@ -154,11 +154,12 @@ def _build(case: config.Case, comm: MPI.Comm):
         insitu_stress=insitu_stress(case), damage_model=model,
         damage=field.d if field else None, young_modulus_multiplier=multipliers.get("E"))
     if case["fracture.flow"] != "none":
+        well_list = wells(case)
         problem = coupling.HydraulicFracture(
             domain, rock, sides, fluid=fluid(case), leakoff=Leakoff(
                 case["leakoff.model"], case["leakoff.carter_coefficient"],
                 case["leakoff.coefficient"]),
-            wells=wells(case), min_aperture=case["fracture.min_aperture"],
+            wells=well_list, min_aperture=case["fracture.min_aperture"],
             ridge_threshold=case["fracture.ridge_threshold"], reach=case["fracture.reach"],
             tip_radius=2 * case["damage.length_scale"], core=case["fracture.broken_core"],
             core_margin=case["fracture.broken_core"] + case["damage.length_scale"],
@@ -167,7 +168,7 @@ def _build(case: config.Case, comm: MPI.Comm):
             * case["damage.length_scale"] * (1 - rock.poisson_ratio**2) / rock.young_modulus,
             fixed_pressure=case["fracture.flow"] == "pressure",
             fracture_linear_solver=case["solver.fracture_linear"],
-            seeds=_crack_seeds(cracks, [w.position for w in wells(case)]), **common)
+            seeds=_crack_seeds(cracks, [w.position for w in well_list]), **common)
     else:
         problem = Poroelasticity(domain, rock, sides,
                                  crack_pressure=case["damage.crack_pressure"],

@@ -474,9 +474,8 @@ class KGDVerification(Verification):
         from .config import kgd_mirrored
 
         well = case["wells"][0]
-        self.mirrored = kgd_mirrored(case)
-        self.wings = 1 if self.mirrored else 2  # wings in the domain
-        self.rate = float(well["rate"]) * (2 if self.mirrored else 1)  # Q0, both wings
+        self.wings = 1 if kgd_mirrored(case) else 2  # wings in the domain
+        self.rate = float(well["rate"]) * 2 / self.wings  # Q0, both wings
         e_prime = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
         toughness = analytical.scaled_toughness(case["rock.fracture_toughness"])
         self.closure = case["insitu.s_hmin"]  # isotropic (config checks): σ_n on the crack
@@ -549,7 +548,7 @@ class KGDVerification(Verification):
                   for k, tol in self.tolerances.items()}
         points, aperture = self.problem.gamma.gathered(self.problem.flow.aperture.x.array)
         s = (points - self.well) @ self.direction
-        if self.mirrored:  # the other wing, by symmetry
+        if self.wings == 1:  # the other wing, by symmetry
             s, aperture = np.concatenate([s, -s]), np.concatenate([aperture, aperture])
         self.profile = (s, aperture, te[-1])
         out = {"benchmark": "kgd", "regime": self.regime, "solution": sol.regime,
