@@ -278,6 +278,12 @@ def _keys() -> list[Key]:
           "give its aperture. Default: 2 damage.length_scale + 2 h (the AT1 band half-width "
           "plus two cells).", _positive,
           derived=lambda c: 2 * c["damage.length_scale"] + 2 * damage_mesh_size(c)),
+        K("fracture.smoothing", float, _REQUIRED, "m", ">= 0",
+          "σ of the Gaussian smoothing of the lubrication mesh's vertices along it (tips, "
+          "wells at a crack's end and junctions stay; hfcoupled/fracture.py, smoothed_points): "
+          "the extracted ridge zig-zags between rows of vertices, and where it steps from one "
+          "row to the next the aperture pinched. 0: none. Default: damage.length_scale.",
+          _nonnegative, derived=lambda c: c["damage.length_scale"]),
         K("fracture.broken_core", float, _REQUIRED, "m", ">= 0",
           "Half-width of the fully broken core (d = 1, the optimal profile beyond, as for "
           "damage.initial_cracks) imposed along the lubrication mesh whenever it grows, except "

@@ -244,7 +244,8 @@ class HydraulicFracture(Poroelasticity):
 
     def __init__(self, domain, rock, sides, *, fluid: Fluid, leakoff: Leakoff,
                  wells: list[Well], min_aperture: float, ridge_threshold: float,
-                 reach: float, tip_radius: float, core: float = 0.0, core_margin: float = 0.0,
+                 reach: float, tip_radius: float, smoothing: float = 0.0,
+                 core: float = 0.0, core_margin: float = 0.0,
                  initial_fracture_pressure: float = 0.0,
                  pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),
                  options_prefix: str = "biot_", fracture_linear_solver: str = "mumps",
@@ -281,6 +282,7 @@ class HydraulicFracture(Poroelasticity):
         self.fluid, self.leakoff, self.wells = fluid, leakoff, wells
         self.min_aperture, self.ridge_threshold = min_aperture, ridge_threshold
         self.reach, self.tip_radius = reach, tip_radius
+        self.smoothing = smoothing  # m, σ of fracture.smoothed_points
         self.core, self.core_margin = core, core_margin  # m, see broken_segments
         self.initial_fracture_pressure = initial_fracture_pressure  # Pa, absolute
         self.fixed_pressure = fixed_pressure
@@ -318,7 +320,7 @@ class HydraulicFracture(Poroelasticity):
                                "or an initial crack (give damage.initial_cracks through each "
                                "well)")
         gamma = fracture.LubricationMesh(network, self.damage.function_space, self.reach,
-                                         self.shares)
+                                         self.shares, self.smoothing)
         missing = [w.position for w, dof in zip(self.wells, self._well_dofs(gamma)) if dof < 0]
         if missing:
             raise RuntimeError(f"wells at {missing} are not on the fracture (no damaged ridge "
@@ -422,7 +424,7 @@ class HydraulicFracture(Poroelasticity):
     def _build_operators(self):
         """M_Γ A (and C of the coupled leak-off) for the current d and Γ_h."""
         gamma = self.gamma
-        self._opening = gamma.opening_matrix(self.damage, self.W)
+        self._opening = gamma.opening_matrix(self.damage, self.W, self.ridge_threshold)
         self._inverse_lumped = gamma.lumped_mass.copy()
         self._inverse_lumped.reciprocal()
         self._aperture_vector = self.flow.aperture.x.petsc_vec
@@ -493,12 +495,15 @@ class HydraulicFracture(Poroelasticity):
         w.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
     def _update_face_pressure(self):
-        """p_ext = P (p_f − α p_0), carried across the band (Pa)."""
+        """p_ext = P (s (p_f − α p_0)), carried across the band (Pa); s the aperture's scale
+        (module fracture), so that the damage's load is the d-derivative of the face load's
+        work Σ_i L_i p_i w_i."""
         flow = self.flow
         shift = (1 - self.rock.biot_coefficient) * self.initial_pore_pressure
         values = flow.pressure.x.petsc_vec.copy()
         values.shift(shift)
         gamma = self.gamma
+        values.pointwiseMult(values, gamma.opening_scale)
         gamma.extension(values, self.face_pressure.x.petsc_vec)
         self.face_pressure.x.scatter_forward()
         weight = gamma.projected(self._band_weight)

@@ -6,7 +6,12 @@ The damaged band is several cells wide, so thresholding d gives a band of facets
 The vertices with d ≥ d_c and the mesh edges between them form a graph; the fracture is the
 union of the shortest paths from the sources (the wells, and points such as the initial
 cracks' midpoints) to the tips of that graph, with edge weights
-(1 − d̄ + ε) × length, so that the paths run along the ridge of the band (where d is largest).
+(1 − d̃ + ε) × length, so that the paths run along the ridge of the band (where d is largest).
+d̃ is the patch mean of d, ∫ φ_i d dx / ∫ φ_i dx: the fully broken core of a fluid-driven
+crack (d = 1 on the rows of vertices next to its line too) is a plateau of d on which every
+row is equally short, and a path drawn along its edge row, where the aperture's shares see
+half the band, pinched the flow (seen in a KGD run: 85 MPa at the well against 8 MPa);
+d̃ is highest on the plateau's middle row.
 A tip is a vertex whose path length from the sources is the largest within a radius r_tip (a local
 maximum of the distance along the band: the far ends of the band and of its branches). Paths
 from several wells, branches and junctions (a vertex shared by three edges) follow from the
@@ -25,23 +30,33 @@ nearest Γ_h edge, at the fraction θ from its vertex a to b, and gets ω_a = 1 
 ω is P1 in the bulk). The aperture at vertex i is its share of the opening per unit length,
 measured from the local mean displacement ū_i of the band:
 
-    L_i w_i = −∫ ω_i (u − ū_i)·∇d dx,   ū_i = ∫ ω_i |∇d| u dx / ∫ ω_i |∇d| dx,
+    ℓ_i w_i = −∫ ω_i (u − ū_i)·∇d dx,   ū_i = ∫ ω_i |∇d| u dx / ∫ ω_i |∇d| dx,
 
-L_i = ∫_Γ φ_i ds (lumped mass). Without ū_i, the interpolated ω_i, which varies a little
-across the band on an unstructured mesh, turns a rigid translation U of the band into an
+ℓ_i = m̄_i/2 = ∫ ω_i |∇d| dx / 2, the length of the band that ω_i covers (a normal line
+through a fully broken band crosses |∇d| twice from 0 to 1). A displacement jump ±w/2 across
+the ridge then reads as w exactly, whatever the footprint of ω_i: with L_i = ∫_Γ φ_i ds
+(lumped mass) in place of ℓ_i, the P1-interpolated ω_i, whose integral over an unstructured
+band is a few per cent off L_i's, read an even opening 12 % higher at a well on a symmetry
+line (Γ_h's end) than at its neighbours (h = ℓ/2; the KGD w(0) 8 % high). On a band whose
+ridge is damaged to d_max < 1, ℓ_i = d_max L_i; Γ_h's vertices have d >= d_c, so
+L_i/ℓ_i is bounded by 1/d_c (its footprint cut short at a tip would exceed it).
+
+Without ū_i, the interpolated ω_i, which varies a little across the band on an unstructured
+mesh, turns a rigid translation U of the band into an
 "opening" U·∫ ω_i ∇d dx (tens of per cent of w where U ≫ w); with it a translation opens
-nothing, exactly, and Σ_i L_i w_i is the band's opening volume up to Σ_i ū_i·∫ω_i∇d dx (the
-part of −∫ u·∇d that a translation would give). For fixed d and Γ_h, w = A u with
+nothing, exactly, and Σ_i ℓ_i w_i is the band's opening volume up to Σ_i ū_i·∫ω_i∇d dx (the
+part of −∫ u·∇d that a translation would give); the fluid's volume is Σ_i L_i w_i. For
+fixed d and Γ_h, w = A u with
 
-    M_Γ A = Pᵀ B + Σ_c diag(ḡ_c/m̄) Pᵀ C_c,
+    M_Γ A = diag(s) (Pᵀ B + Σ_c diag(ḡ_c/m̄) Pᵀ C_c),   s_i = L_i/ℓ_i,
 
 B, C_c the (bulk P1 × displacement) matrices of ∫ ψ_k (−u·∇d) dx and ∫ ψ_k |∇d| u_c dx,
 ḡ_c = Pᵀ ∫ ψ ∂_c d dx, m̄ = Pᵀ ∫ ψ |∇d| dx and P the (bulk P1 × Γ_h) matrix of the ω_i.
 
 The pressure on the crack faces is the transpose: the virtual work Σ_i L_i p_i δw_i is the
-nodal force (M_Γ A)ᵀ p on u, a smooth distribution of ∫ p_ext (−δu·∇d) dx kind (p_ext = P p,
-p_f carried across the band) plus the ū_i terms, so the (u, p_f) coupling blocks of the
-Jacobian are exactly A and its transpose and the coupling is energy-consistent. The damage
+nodal force (M_Γ A)ᵀ p on u, a smooth distribution of ∫ p_ext (−δu·∇d) dx kind (p_ext =
+P (s p), p_f carried across the band) plus the ū_i terms, so the (u, p_f) coupling blocks of
+the Jacobian are exactly A and its transpose and the coupling is energy-consistent. The damage
 feels the pressure through the potential ∫ p_ext u·∇d dx (:meth:`LubricationMesh.extension`):
 the crack-pressure potential of :mod:`hfcoupled.poroelasticity` with a pressure that varies
 along the crack. (Sampling u on normal lines instead gives point forces along them, with
@@ -50,6 +65,7 @@ which the damaged band's Newton iterations stall.)
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,13 +76,16 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from dolfinx import fem
+from dolfinx import fem, la
 from dolfinx import mesh as dmesh
 from dolfinx.fem import petsc as fem_petsc
 
-#: ε in the edge weights (1 − d̄ + ε) × length: how much a shorter path is preferred over one
+#: ε in the edge weights (1 − d̃ + ε) × length: how much a shorter path is preferred over one
 #: through higher damage
 WEIGHT_FLOOR = 0.05
+#: how far (a fraction of the end edge's length) a bulk vertex must project beyond an end
+#: of Γ_h to be "ahead" of it (:meth:`LubricationMesh._attribution`)
+AHEAD = 1e-3
 #: factor on the weights of the edges already in Γ_h: the paths stay where they were when
 #: another one through the band is about as short
 PERSISTENCE = 0.5
@@ -127,6 +146,24 @@ def _facet_dof_pairs(space: fem.FunctionSpace, owned_only: bool) -> np.ndarray:
     return vertex_dofs(space)[facet_vertices]
 
 
+_PATCH_FORMS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def patch_mean(damage: fem.Function) -> np.ndarray:
+    """d̃_i = ∫ φ_i d dx / ∫ φ_i dx (P1, owned and ghost dofs): the mean of d over the
+    patch of each vertex, independent of the partition."""
+    if damage not in _PATCH_FORMS:
+        test = ufl.TestFunction(damage.function_space)
+        _PATCH_FORMS[damage] = (fem.form(test * damage * ufl.dx), fem.form(test * ufl.dx))
+    values = []
+    for form in _PATCH_FORMS[damage]:
+        vector = fem.assemble_vector(form)
+        vector.scatter_reverse(la.InsertMode.add)
+        vector.scatter_forward()
+        values.append(vector.array.copy())
+    return values[0] / values[1]
+
+
 def ridge_network(damage: fem.Function, sources: np.ndarray, threshold: float,
                   tip_radius: float, capture_radius: float,
                   previous: Network | None = None) -> Network:
@@ -148,13 +185,14 @@ def ridge_network(damage: fem.Function, sources: np.ndarray, threshold: float,
     values = damage.x.array
     local_to_global = imap.local_to_global(np.arange(owned + imap.num_ghosts, dtype=np.int32))
     coordinates = space.tabulate_dof_coordinates()[:, :2]
+    ridge = patch_mean(damage)
     member = values >= threshold
     if previous is not None and len(previous.vertices):
         member |= np.isin(local_to_global, previous.vertices)
     damaged = np.flatnonzero(member[:owned])
     pairs = _facet_dof_pairs(space, owned_only=True)
     keep = member[pairs].all(axis=1)
-    local = (local_to_global[damaged], coordinates[damaged], values[damaged],
+    local = (local_to_global[damaged], coordinates[damaged], ridge[damaged],
              local_to_global[pairs[keep]])
     gathered = comm.gather(local, root=0)
     network = None
@@ -168,9 +206,9 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius,
                         previous: Network | None = None) -> Network:
     ids = np.concatenate([g[0] for g in gathered])
     points = np.concatenate([g[1] for g in gathered]).reshape(-1, 2)
-    d = np.concatenate([g[2] for g in gathered])
+    ridge = np.concatenate([g[2] for g in gathered])
     ids, first = np.unique(ids, return_index=True)
-    points, d = points[first], d[first]
+    points, ridge = points[first], ridge[first]
     pair_ids = np.concatenate([g[3] for g in gathered]).reshape(-1, 2)
     empty = Network(np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros((0, 2), np.int64),
                     np.full(len(sources), -1))
@@ -179,7 +217,7 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius,
     edges = np.unique(np.sort(np.searchsorted(ids, pair_ids), axis=1), axis=0)
     n = len(ids)
     lengths = np.linalg.norm(points[edges[:, 1]] - points[edges[:, 0]], axis=1)
-    weights = (1 - d[edges].mean(axis=1) + WEIGHT_FLOOR) * lengths
+    weights = (1 - ridge[edges].mean(axis=1) + WEIGHT_FLOOR) * lengths
     kept = np.zeros(len(edges), dtype=bool)
     if previous is not None and len(previous.edges):
         old = np.sort(np.searchsorted(ids, previous.vertices[previous.edges]), axis=1)
@@ -222,17 +260,57 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius,
     return Network(ids[used], points[used], renumber[chosen_edges], source_index)
 
 
+def smoothed_points(network: Network, width: float) -> np.ndarray:
+    """The vertices of ``network`` (m) moved to a weighted mean of their neighbours along it:
+    Gaussian weights exp(−s²/(2 σ²)) of the distance s along the graph, σ = ``width`` (m),
+    over a window |s| <= min(2σ, distance to the nearest end or junction). Ends (tips, a
+    well at a crack's end) and junctions stay; the window is symmetric, so a straight chain
+    stays straight and a chain of equally spaced vertices keeps its spacing.
+
+    The extracted ridge follows mesh vertices: it zig-zags on an unstructured band and steps
+    from one row of vertices to the next where the band drifts by less than h. The nearest-
+    edge shares of the aperture (:meth:`LubricationMesh._attribution`) give the bulk on one
+    side of a step to one vertex and the other side to the next; each vertex's mean
+    displacement ū_i is then that of one face, and its opening vanishes (a KGD run: 5e-6
+    against 4e-5 m on either side of a 4 mm step at h = ℓ/2, a 4 MPa drop at one vertex).
+    On the smoothed line both faces at a point share the same vertices.
+    """
+    points = network.points
+    n = len(points)
+    if n == 0 or width <= 0:
+        return points.copy()
+    lengths = np.linalg.norm(points[network.edges[:, 1]] - points[network.edges[:, 0]], axis=1)
+    graph = coo_matrix((lengths, (network.edges[:, 0], network.edges[:, 1])), shape=(n, n))
+    graph = (graph + graph.T).tocsr()
+    degree = np.diff(graph.indptr)
+    special = np.flatnonzero(degree != 2)
+    limit = 2 * width * (1 + 1e-9)  # past round-off: a window must not lose one of its ends
+    reach = np.full(n, 2 * width)
+    if len(special):
+        to_special = dijkstra(graph, indices=special, min_only=True, limit=limit)
+        reach = np.minimum(reach, to_special)
+    out = points.copy()
+    moved = np.flatnonzero(reach > 0)
+    distances = dijkstra(graph, indices=moved, limit=limit)
+    for row, i in enumerate(moved):
+        window = np.flatnonzero(distances[row] <= reach[i] * (1 + 1e-9))
+        weights = np.exp(-0.5 * (distances[row, window] / width) ** 2)
+        out[i] = weights @ points[window] / weights.sum()
+    return out
+
+
 class LubricationMesh:
     """Γ_h of a :class:`Network`: the submesh, its P1 space and the aperture operator.
 
     ``damage_space`` is the P1 damage space (its global dof numbers name the vertices);
     ``reach`` (m): the half-length R of the normal lines of the aperture, and the distance
     from Γ_h within which the bulk feels its pressure; ``shares``: the bulk P1 space of that
-    pressure (:meth:`extension`).
+    pressure (:meth:`extension`); ``smoothing`` (m): σ of :func:`smoothed_points`, to which
+    the submesh's vertices are moved (0: they stay on the ridge's mesh vertices).
     """
 
     def __init__(self, network: Network, damage_space: fem.FunctionSpace, reach: float,
-                 shares: fem.FunctionSpace):
+                 shares: fem.FunctionSpace, smoothing: float = 0.0):
         self.network = network
         self.damage_space = damage_space
         msh = damage_space.mesh
@@ -248,6 +326,7 @@ class LubricationMesh:
         facets = np.flatnonzero(np.isin(pairs[:, 0] * size + pairs[:, 1],
                                         wanted[:, 0] * size + wanted[:, 1])).astype(np.int32)
         self.mesh, self.cell_map, self.vertex_map, _ = dmesh.create_submesh(msh, fdim, facets)
+        self._smooth_geometry(smoothing)
         self.space = fem.functionspace(self.mesh, ("Lagrange", 1))
         sub_imap = self.space.dofmap.index_map
         self.num_owned = sub_imap.size_local
@@ -279,15 +358,28 @@ class LubricationMesh:
         lumped = fem_petsc.assemble_vector(fem.form(test * ufl.dx(domain=self.mesh)))
         lumped.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         self.lumped_mass = lumped   # L_i (m)
+        self._length = global_sum(self.comm, lumped.array_r[: self.num_owned])
         self.shares = shares
         self.reach = reach
         self.edges = self._gathered_edges()
         self.attribution = self._attribution(reach)
         self.source_dofs = self._source_dofs()
 
+    def _smooth_geometry(self, width: float) -> None:
+        """Move Γ_h's vertices to :func:`smoothed_points` (σ = ``width``, m; 0: none): the
+        lengths of the flow, the lumped masses and the aperture's shares all follow the
+        smoothed line, the topology (which facets, which parent vertices) stays."""
+        if width <= 0 or len(self.network.points) == 0:
+            return
+        x = self.mesh.geometry.x
+        _, nearest = cKDTree(self.network.points).query(x[:, :2])
+        x[:, :2] = smoothed_points(self.network, width)[nearest]
+
     @property
     def length(self) -> float:
-        return self.network.length
+        """Length of Γ_h (m), Σ L_i: that of the smoothed line the fluid flows along (the
+        ridge's own, ``network.length``, is longer by its zig-zags)."""
+        return self._length
 
     def _gathered_edges(self) -> np.ndarray:
         """(edges, 2) global Γ dofs of every Γ_h edge, on every rank."""
@@ -345,7 +437,11 @@ class LubricationMesh:
                                minlength=len(self.all_dofs)) == 1
             tip_a = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 0])]
             tip_b = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 1])]
-            ahead = ((along < 0) & tip_a) | ((along > 1) & tip_b)
+            # (beyond by more than round-off: the bulk on a symmetry line through a well at
+            # the crack's end projects onto its end vertex at along = 0 ± ε once the first
+            # edge is tilted by the smoothing, and losing one side of it halved the aperture
+            # there)
+            ahead = ((along < -AHEAD) & tip_a) | ((along > 1 + AHEAD) & tip_b)
             near = (distance[rows, best] <= reach) & ~ahead
             start = imap.local_range[0]
             for row, e, t in zip(rows[near], edge[near], theta[near]):
@@ -366,10 +462,12 @@ class LubricationMesh:
             out.append(int(self.all_dofs[match[0]]) if len(match) else -1)
         return out
 
-    def opening_matrix(self, damage: fem.Function, state_space: fem.FunctionSpace
-                       ) -> PETSc.Mat:
+    def opening_matrix(self, damage: fem.Function, state_space: fem.FunctionSpace,
+                       threshold: float) -> PETSc.Mat:
         """M_Γ A (Γ dofs × state dofs): row i is L_i w_i (m²) as a function of the state,
-        whose displacement is the first component of ``state_space`` (module docstring)."""
+        whose displacement is the first component of ``state_space`` (module docstring);
+        ``threshold`` d_c, the least damage on Γ_h, bounds the scale s_i by 1/d_c. Sets
+        ``opening_scale`` (s_i, a Γ vector)."""
         z = ufl.TestFunction(self.shares)
         u = ufl.split(ufl.TrialFunction(state_space))[0] if state_space.num_sub_spaces and \
             state_space.sub(0).num_sub_spaces else ufl.TrialFunction(state_space)
@@ -400,6 +498,14 @@ class LubricationMesh:
             opening.axpy(1.0, correction, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
             correction.destroy()
             slope.destroy()
+        # the band's own length of each vertex's share, m̄_i/2, in place of L_i (module
+        # docstring): s_i = L_i/(m̄_i/2), at most 1/d_c
+        lumped = self.lumped_mass.array_r[: self.num_owned]
+        self.opening_scale = mass.duplicate()
+        self.opening_scale.setArray(np.where(
+            mass_values > 0, np.minimum(2 * lumped / np.where(mass_values > 0, mass_values, 1.0),
+                                        1.0 / threshold), 1.0))
+        opening.diagonalScale(self.opening_scale, None)
         mass.destroy()
         return opening
 
@@ -441,11 +547,15 @@ class LubricationMesh:
         return out
 
     def geometry(self) -> dict:
-        """Γ_h as plain lists, the same on every rank: vertices (m), edges (index pairs into
-        them) and, for each edge, the global index of its parent facet (an edge of the bulk
-        mesh; the numbering depends on the partition)."""
+        """Γ_h as plain lists, the same on every rank: vertices (m; smoothed, see
+        :func:`smoothed_points`), ridge_vertices (m; the same vertices where they sit in the
+        bulk mesh), edges (index pairs into them) and, for each edge, the global index of its
+        parent facet (an edge of the bulk mesh; the numbering depends on the partition)."""
         position = {dof: k for k, dof in enumerate(self.all_dofs.tolist())}
-        return {"vertices": self.all_points.tolist(),
+        order = np.argsort(self.network.vertices)
+        ridge = self.network.points[order[np.searchsorted(self.network.vertices[order],
+                                                          self.all_parent_ids)]]
+        return {"vertices": self.all_points.tolist(), "ridge_vertices": ridge.tolist(),
                 "edges": [[position[a], position[b]] for a, b in self.edges.tolist()],
                 "parent_facets": self._gathered_parent_facets().tolist()}
 

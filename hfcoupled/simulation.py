@@ -161,7 +161,8 @@ def _build(case: config.Case, comm: MPI.Comm):
                 case["leakoff.coefficient"]),
             wells=well_list, min_aperture=case["fracture.min_aperture"],
             ridge_threshold=case["fracture.ridge_threshold"], reach=case["fracture.reach"],
-            tip_radius=2 * case["damage.length_scale"], core=case["fracture.broken_core"],
+            tip_radius=2 * case["damage.length_scale"], smoothing=case["fracture.smoothing"],
+            core=case["fracture.broken_core"],
             core_margin=case["fracture.broken_core"] + case["damage.length_scale"],
             initial_fracture_pressure=case["fracture.initial_pressure"],
             pressure_stabilization=case["fracture.pressure_stabilization"]
@@ -185,14 +186,35 @@ def _build(case: config.Case, comm: MPI.Comm):
 
 
 def _crack_seeds(cracks, well_positions) -> list[tuple[float, float]]:
-    """Midpoints (m) of the initial cracks no well lies on: Γ_h is grown from the wells and
-    from these, so that a crack without a well is part of it too. (A crack's own midpoint as a
-    source beside its well would cut the well off Γ_h where the well is at the crack's end,
-    as in a one-wing KGD model: the paths from the tip would end at the nearer midpoint.)"""
+    """Sources (m) of Γ_h besides the wells: one per chain of initial cracks (cracks joined
+    end to end, such as a polyline given segment by segment) that no well lies on, the
+    midpoint of its first crack, so that a crack without a well is part of Γ_h too. (A source
+    on a chain beside its well would cut the well off Γ_h where the well is at the chain's
+    end, as in a one-wing KGD model: the paths from the tip would end at the nearer source;
+    and two sources on one chain make a false tip between them, where the distance from the
+    nearer source peaks.)"""
     points = np.asarray(well_positions, float).reshape(-1, 2)
-    return [tuple((np.add(a, b) / 2).tolist()) for a, b in cracks
-            if not len(points) or natural_fractures.distance_to_segments(
-                points, [(a, b)]).min() > 1e-9]
+    ends = [np.asarray(crack, float) for crack in cracks]
+    chain = list(range(len(ends)))  # union-find of cracks sharing an end point
+
+    def root(i):
+        while chain[i] != i:
+            i = chain[i]
+        return i
+
+    for i in range(len(ends)):
+        for j in range(i):
+            if np.min(np.linalg.norm(ends[i][:, None] - ends[j][None], axis=2)) < 1e-9:
+                chain[root(i)] = root(j)
+    with_well = {root(i) for i, (a, b) in enumerate(cracks) if len(points) and
+                 natural_fractures.distance_to_segments(points, [(a, b)]).min() <= 1e-9}
+    seeds, seen = [], set()
+    for i, (a, b) in enumerate(cracks):
+        r = root(i)
+        if r not in with_well and r not in seen:
+            seen.add(r)
+            seeds.append(tuple((np.add(a, b) / 2).tolist()))
+    return seeds
 
 
 def fluid(case: config.Case) -> Fluid:
@@ -616,15 +638,16 @@ class _FieldWriter:
 
 
 class _FractureWriter:
-    """At every field output, Γ_h at time t (s): fracture/NNNN.json (vertices in m, edges, the
-    parent facet of each edge in the bulk mesh, the fracture pressure in Pa and the aperture in
-    m at the vertices) and the same as fracture/NNNN.vtu for ParaView (line cells; point data:
+    """At every field output, Γ_h at time t (s): fracture/NNNN.json (vertices in m, smoothed
+    along the line, and ridge_vertices, where they sit in the bulk mesh; edges, the parent
+    facet of each edge in the bulk mesh, the fracture pressure in Pa and the aperture in m at
+    the vertices) and the same as fracture/NNNN.vtu for ParaView (line cells; point data:
     the values at the vertices; cell data: parent_facet). fracture/index.json lists the JSON
     files with their times, fracture.pvd the VTU files: Γ_h grows, so a VTX file (one mesh)
     cannot hold it."""
 
     #: the keys of fracture_state that are not one value per vertex
-    GEOMETRY = ("vertices", "edges", "parent_facets", "length")
+    GEOMETRY = ("vertices", "ridge_vertices", "edges", "parent_facets", "length")
 
     def __init__(self, problem, output):
         self.problem, self.output = problem, output

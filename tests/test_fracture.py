@@ -9,6 +9,7 @@ on 1 and 2 ranks (a mesh built on one rank, compared with the distributed one).
 import basix.ufl
 import numpy as np
 from mpi4py import MPI
+from scipy.spatial import cKDTree
 
 from dolfinx import fem
 
@@ -98,7 +99,7 @@ def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
     P2 = basix.ufl.element("Lagrange", "triangle", 2, shape=(2,))
     P1 = basix.ufl.element("Lagrange", "triangle", 1)
     W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P1]))
-    opening = gamma.opening_matrix(field.d, W)
+    opening = gamma.opening_matrix(field.d, W, THRESHOLD)
     owned = gamma.num_owned
     L = gamma.lumped_mass.array_r[:owned]
     interior = np.abs(gamma.points[:owned, 0] - 0.5) < 0.2 - 2 * ELL
@@ -113,10 +114,11 @@ def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
         values = np.concatenate(comm.allgather(w[interior]))
         assert values.size > 10
         # The shares ω_i, interpolated in P1 on an unstructured mesh, vary a little across the
-        # band, so each vertex sees its part of the band to a few per cent (6 % at most here);
-        # on average the AT1 profile at h = ℓ/2 integrates to 4ℓ/3 within 3 %.
+        # band; dividing by the band's own length of each share, ∫ ω_i |∇d| / 2, rather than
+        # L_i, cancels most of it (measured: 3.0 % at most, against 6 % with L_i); on average
+        # the AT1 profile at h = ℓ/2 integrates to 4ℓ/3 within 3 % (measured +2.1 %).
         ratio = values / (c * 4 * ELL / 3)
-        assert np.abs(ratio - 1).max() < 0.08 and abs(ratio.mean() - 1) < 0.03
+        assert np.abs(ratio - 1).max() < 0.045 and abs(ratio.mean() - 1) < 0.03
         if translation == (0.0, 0.0):
             untranslated = w
     assert np.allclose(w, untranslated, rtol=1e-9, atol=0)
@@ -146,3 +148,83 @@ def test_the_network_only_grows_from_a_previous_one(comm):
     keys = fracture._edge_keys
     assert keys(first) <= keys(grown)
     assert grown.length > first.length + 0.04
+
+
+
+def test_a_cored_band_gives_its_centre_line(comm):
+    """A fluid-driven crack's band is broken through (d = 1) within a core of half-width h,
+    so the rows of vertices beside its line have d = 1 too: a plateau of d on which every row
+    is equally short. The edge weights use the patch mean d̃ = ∫ φ_i d / ∫ φ_i, which is
+    highest on the plateau's middle row: without it a KGD run drew Γ_h along the upper row,
+    where the aperture's shares see half the band, and the flow pinched (85 MPa at the well
+    against 8 MPa). d̃ must be strictly highest on the line, the same on 1 and 2 ranks, and
+    Γ_h must follow the line."""
+    line = ((0.3, 0.5), (0.7, 0.5))
+    bands = (meshing.Refinement(*line, H, 3 * ELL),)
+    def cored(communicator):
+        domain = meshing.rectangle(communicator, 1.0, 1.0, 0.1, False, bands, (line,))
+        field = damage.DamageField(domain.mesh)
+        field.model = MODEL
+        field.add_cracks([line], core=H)
+        return field
+
+    field = cored(comm)
+    owned = field.space.dofmap.index_map.size_local
+    x = field.space.tabulate_dof_coordinates()[:owned, :2]
+    d, ridge = field.d.x.array[:owned], fracture.patch_mean(field.d)[:owned]
+    interior = np.abs(x[:, 0] - 0.5) < 0.2 - 2 * H
+    on_line = interior & (np.abs(x[:, 1] - 0.5) < 1e-9)
+    beside = interior & ~on_line & (d == 1.0)          # the plateau's other rows
+    assert comm.allreduce(int(beside.sum())) > 10
+    lowest_on_line = comm.allreduce(ridge[on_line].min(initial=np.inf), op=MPI.MIN)
+    highest_beside = comm.allreduce(ridge[beside].max(initial=-np.inf), op=MPI.MAX)
+    # measured: 0.9905 against 0.9865 (the rows beside lie at up to about h from the line,
+    # their patches reach into the optimal profile beyond the core); a preference of
+    # 7 % in the weights (1 − d̃ + ε)
+    assert lowest_on_line > highest_beside + 1e-3
+    alone = cored(MPI.COMM_SELF)                       # the same mesh on one rank
+    y = alone.space.tabulate_dof_coordinates()[:, :2]
+    ridge_alone = fracture.patch_mean(alone.d)
+    _, nearest = cKDTree(y).query(x)
+    assert np.allclose(ridge, ridge_alone[nearest], rtol=0, atol=1e-12)
+    network = fracture.ridge_network(field.d, np.array([(0.5, 0.5)]), THRESHOLD, 2 * ELL,
+                                     2 * ELL)
+    inside = network.points[np.abs(network.points[:, 0] - 0.5) < 0.2 - 2 * H]
+    assert len(inside) > 10 and np.allclose(inside[:, 1], 0.5, atol=1e-9)
+
+
+def chain(points, edges=None):
+    points = np.asarray(points, float)
+    if edges is None:
+        edges = np.column_stack([np.arange(len(points) - 1), np.arange(1, len(points))])
+    return fracture.Network(np.arange(len(points)), points, np.asarray(edges), np.array([0]))
+
+
+def test_smoothing_keeps_a_straight_line_and_evens_out_a_step():
+    """fracture.smoothed_points: a straight chain of equal edges stays where it is (the window
+    is symmetric), ends and junctions stay, and a step of 0.4 σ between two rows of vertices
+    becomes a ramp over about 2σ on each side (each vertex moved by less than the step)."""
+    h, sigma = 0.005, 0.01
+    x = np.arange(0, 0.1 + h / 2, h)
+    straight = np.column_stack([x, np.zeros_like(x)])
+    assert np.allclose(fracture.smoothed_points(chain(straight), sigma), straight,
+                       rtol=0, atol=1e-15)
+    step = 0.4 * sigma
+    stepped = np.column_stack([x, np.where(x > 0.05, step, 0.0)])
+    smooth = fracture.smoothed_points(chain(stepped), sigma)
+    assert np.array_equal(smooth[[0, -1]], stepped[[0, -1]])           # the ends stay
+    assert np.all(np.diff(smooth[:, 1]) >= -1e-15)                        # a monotone ramp
+    assert np.abs(smooth - stepped).max() < 0.5 * step + 1e-15
+    near = np.abs(x - 0.0525) < h                        # the two vertices of the step
+    assert np.all(np.abs(smooth[near, 1] - step / 2) < 0.25 * step)
+    far = np.abs(x - 0.0525) > 2 * sigma + h
+    assert np.allclose(smooth[far], stepped[far], rtol=0, atol=1e-15)
+    # a junction (three arms meeting at the origin) stays
+    arms = [np.column_stack([np.cos(a) * x[1:], np.sin(a) * x[1:]]) for a in (0, 2, 4)]
+    points = np.vstack([[0.0, 0.0]] + arms)
+    n = len(x) - 1
+    edges = [(0, 1 + k * n) for k in range(3)] + [
+        (1 + k * n + i, 2 + k * n + i) for k in range(3) for i in range(n - 1)]
+    smooth = fracture.smoothed_points(chain(points, edges), sigma)
+    assert np.array_equal(smooth[0], points[0])
+    assert np.allclose(smooth, points, rtol=0, atol=1e-15)   # straight arms: unchanged

@@ -171,6 +171,36 @@ def test_pressurised_crack_opens_like_sneddon():
     assert ends[0] < 1.5 * ends[1] and ends[-1] < 1.5 * ends[-2]
 
 
+def test_a_crack_stepping_between_rows_of_vertices_opens_like_a_straight_one():
+    """A pressurised crack whose line steps sideways by 0.4 ℓ halfway (given as three cracks
+    end to end: one chain, one source of Γ_h) opens like the straight crack: the ridge steps
+    from one row of vertices to the next there, and before Γ_h was smoothed (fracture.
+    smoothing) the vertices of the step opened 1/30 of their neighbours (measured by hand,
+    the one-wing KGD mesh: 5e-7 against 1.7e-5 m). Here every vertex opens within 25 % of the
+    straight crack's opening at the same x, and the volume within 5 %."""
+    p = 0.3 * 0.52e6 / math.sqrt(math.pi * A)
+    c, step = 1.0, 0.4 * A / 10
+
+    def pressurised(cracks):
+        table = plate(ell=A / 10, fracture__flow="pressure", fracture__initial_pressure=p)
+        del table["wells"]
+        table["damage"]["initial_cracks"] = [{"start": a, "end": b} for a, b in cracks]
+        table["time"] = {"end": 1.0, "dt": 1.0, "scheme": "backward_euler"}
+        problem = hfcoupled.run(config.from_dict(table), quiet=True).problem
+        points, w = problem.gamma.gathered(problem.flow.aperture.x.array)
+        order = np.argsort(points[:, 0])
+        return problem.fracture_volume(), points[order, 0], w[order]
+
+    straight = pressurised([([c - A, c], [c + A, c])])
+    stepped = pressurised([([c - A, c], [c - step / 2, c]),
+                           ([c - step / 2, c], [c + step / 2, c + step]),
+                           ([c + step / 2, c + step], [c + A, c + step])])
+    assert abs(stepped[0] / straight[0] - 1) < 0.05
+    inside = np.abs(stepped[1] - c) < 0.8 * A
+    expected = np.interp(stepped[1][inside], straight[1], straight[2])
+    assert np.abs(stepped[2][inside] / expected - 1).max() < 0.25
+
+
 @pytest.fixture(scope="module")
 def written_run(tmp_path_factory):
     """A short injection written to disk, with a field output at 1 ms besides t = 0 and the
@@ -231,9 +261,12 @@ def test_fracture_vtu_and_pvd_match_the_json(written_run):
     found = dict(zip(np.concatenate(MPI.COMM_WORLD.allgather(owned[mine])).tolist(),
                      np.concatenate(MPI.COMM_WORLD.allgather(
                          dmesh.compute_midpoints(bulk, 1, mine)[:, :2]))))
-    midpoints = vertices[np.array(state["edges"])].mean(axis=1)
+    ridge = np.array(state["ridge_vertices"])
+    midpoints = ridge[np.array(state["edges"])].mean(axis=1)
     facet_midpoints = np.array([found[f] for f in state["parent_facets"]])
     assert np.allclose(facet_midpoints, midpoints, rtol=0, atol=1e-12)   # 2 m plate: round-off
+    # the flow line: the ridge smoothed along it (σ = ℓ), so within a few h of it
+    assert np.abs(vertices - ridge).max() < 2 * written_run.case["damage.length_scale"]
 
 
 def test_viscous_injection_into_a_closed_crack_keeps_a_smooth_pressure():
