@@ -458,8 +458,16 @@ class KGDVerification(Verification):
     The run starts from an initial crack holding the fluid volume V_0 of its initial pressure;
     the references are taken at the same fluid volume, t_eff = t + V_0/Q0 (they start from
     nothing at t = 0), and the errors over the second half of the run, t >= time.end/2, when
-    the initial crack is forgotten. Measured: l, half the extent of the lubrication mesh along
-    the initial crack; w(0) and p(0) − σ_n, the aperture and the net pressure at the well.
+    the initial crack is forgotten. Measured: w(0) and p(0) − σ_n, the aperture and the net
+    pressure at the well, and l, the extent of the fracture from the well along the initial
+    crack's line: Γ_h's last vertex, continued along the line to where d (P1) falls to the
+    ridge threshold d_c that bounds Γ_h (Γ_h itself grows one vertex, h, at a time: at h = ℓ
+    that was 7 % of l).
+
+    The references of a regime with toughness use the phase-field crack's toughness on the
+    mesh, K_eff = K_IC sqrt(1 + h/(c_w ℓ)) (G_c,eff = G_c (1 + h/(c_w ℓ)), Bourdin, Francfort
+    & Marigo 2008, §8.1.1, as for the Griffith check; h the damage mesh size); the errors
+    against the nominal K_IC are reported too (``max_relative_errors_nominal_toughness``).
     """
 
     name = "kgd"
@@ -468,26 +476,32 @@ class KGDVerification(Verification):
                ("inlet_net_pressure_reference", "Pa")]
 
     def __init__(self, case: Case, problem):
-        from .damage import plane_strain_modulus
+        from .config import damage_mesh_size, kgd_mirrored
+        from .damage import NORMALISATION, plane_strain_modulus
 
         self.case, self.problem = case, problem
-        from .config import kgd_mirrored
 
         well = case["wells"][0]
         self.wings = 1 if kgd_mirrored(case) else 2  # wings in the domain
         self.rate = float(well["rate"]) * 2 / self.wings  # Q0, both wings
         e_prime = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
-        toughness = analytical.scaled_toughness(case["rock.fracture_toughness"])
+        self.mesh_size, ell = damage_mesh_size(case), case["damage.length_scale"]
+        self.toughness_factor = math.sqrt(
+            1 + self.mesh_size / (NORMALISATION[case["damage.functional"]] * ell))
+        nominal = analytical.scaled_toughness(case["rock.fracture_toughness"])
+        toughness = nominal * self.toughness_factor
         self.closure = case["insitu.s_hmin"]  # isotropic (config checks): σ_n on the crack
         (x0, y0), (x1, y1) = (case["damage.initial_cracks"][0][k] for k in ("start", "end"))
         self.direction = np.array([x1 - x0, y1 - y0]) / math.hypot(x1 - x0, y1 - y0)
         self.well = np.array(well["position"], dtype=float)
-        self.km = None
+        self.line = self._line_sampler(problem.domain.mesh, case)
+        self.km = self.effective_km = None
+        self.nominal_solution = None  # the same as self.solution where toughness plays no part
         if case["leakoff.model"] == "carter":
             self.regime = "leak-off vertex"
-            self.solution = analytical.kgd_leakoff_vertex(
+            self.solution, self.nominal_solution = (analytical.kgd_leakoff_vertex(
                 self.rate, case["leakoff.carter_coefficient"], e_prime,
-                scaled_toughness=toughness)
+                scaled_toughness=k) for k in (toughness, nominal))
             self.tolerances = {"half_length": 0.05}
         elif case["fluid.rheology"] == "power_law":
             n, k = case["fluid.power_law_index"], case["fluid.consistency"]
@@ -497,14 +511,17 @@ class KGDVerification(Verification):
             self.tolerances = {"half_length": 0.05}
         else:
             mu = analytical.scaled_viscosity(case["fluid.viscosity"])
-            self.km = analytical.kgd_dimensionless_toughness(e_prime, toughness, mu, self.rate)
+            self.km = analytical.kgd_dimensionless_toughness(e_prime, nominal, mu, self.rate)
+            self.effective_km = self.km * self.toughness_factor
             if self.km < analytical.KGD_TRANSITION_MIN_KM:
                 self.regime = "M vertex"
                 self.solution = analytical.kgd_viscosity_vertex(e_prime, mu, self.rate)
                 self.tolerances = {"half_length": 0.05, "inlet_opening": 0.05,
                                    "inlet_net_pressure": 0.10}
             else:
-                self.solution = analytical.kgd_transition(e_prime, toughness, mu, self.rate)
+                self.solution, self.nominal_solution = (
+                    analytical.kgd_transition(e_prime, k, mu, self.rate)
+                    for k in (toughness, nominal))
                 if self.km >= 4:
                     self.regime = "toughness-dominated (K_m >= 4)"
                     self.tolerances = {"half_length": 0.03, "inlet_opening": 0.05,
@@ -515,9 +532,44 @@ class KGDVerification(Verification):
         self.history = []  # (t, t_eff, l, w(0), p(0) − σ_n)
         self.profile = None
 
+    def _line_sampler(self, mesh, case: Case):
+        """Points (spaced h/4) on the initial crack's line through the well, across the
+        domain, with their distance s from the well (m, signed along the crack)."""
+        box = np.array([case["domain.width"], case["domain.height"]])
+        reach = []
+        for sign in (1.0, -1.0):
+            step = sign * self.direction
+            with np.errstate(divide="ignore"):
+                limits = np.where(step > 0, (box - self.well) / step,
+                                  np.where(step < 0, -self.well / step, np.inf))
+            reach.append(sign * max(0.0, limits.min() * (1 - 1e-9)))
+        count = int(np.ceil((reach[0] - reach[1]) / (self.mesh_size / 4))) + 1
+        self.line_s = np.linspace(reach[1], reach[0], count)
+        return PointSampler(mesh, self.well + self.line_s[:, None] * self.direction)
+
     def half_length(self) -> float:
-        s = (np.asarray(self.problem.gamma.all_points) - self.well) @ self.direction
-        return float(s.max() - s.min()) / self.wings
+        """l (m): half the fracture's extent along the line, one wing's with the well on the
+        symmetry line (class docstring)."""
+        s_gamma = (np.asarray(self.problem.gamma.all_points) - self.well) @ self.direction
+        damage = self.line(self.problem.damage)
+        threshold = self.problem.ridge_threshold
+        extent = 0.0
+        for sign, end in ((1.0, s_gamma.max()), (-1.0, -s_gamma.min())):
+            along = sign * self.line_s
+            start = along[along <= end + 1e-12].max(initial=0.0)  # the last sample on Γ_h
+            beyond = np.flatnonzero(along >= start - 1e-12)
+            beyond = beyond[np.argsort(along[beyond])]
+            tip = max(end, 0.0)
+            for previous, k in zip(beyond[:-1], beyond[1:]):
+                if damage[previous] < threshold:  # Γ_h's end is off the line: keep it
+                    break
+                if damage[k] < threshold:  # d falls to d_c between the two samples
+                    fraction = (damage[previous] - threshold) / (damage[previous] - damage[k])
+                    s = self.line_s[previous] + fraction * (self.line_s[k] - self.line_s[previous])
+                    tip = max(tip, sign * s)
+                    break
+            extent += tip
+        return extent / self.wings
 
     def record(self, time, problem):
         pressure, aperture = problem.well_values()[0]
@@ -540,10 +592,17 @@ class KGDVerification(Verification):
         sol = self.solution
         measured = {"half_length": length, "inlet_opening": opening,
                     "inlet_net_pressure": pressure}
-        reference = {"half_length": np.array([sol.half_length(x) for x in te]),
-                     "inlet_opening": np.array([sol.inlet_opening(x) for x in te]),
-                     "inlet_net_pressure": np.array([sol.inlet_pressure(x) for x in te])}
-        errors = {k: np.abs(measured[k][late] / reference[k][late] - 1) for k in measured}
+
+        def references(solution):
+            return {"half_length": np.array([solution.half_length(x) for x in te]),
+                    "inlet_opening": np.array([solution.inlet_opening(x) for x in te]),
+                    "inlet_net_pressure": np.array([solution.inlet_pressure(x) for x in te])}
+
+        def relative_errors(reference):
+            return {k: np.abs(measured[k][late] / reference[k][late] - 1) for k in measured}
+
+        reference = references(sol)
+        errors = relative_errors(reference)
         checks = {f"{k}_max_relative_error": _check(errors[k].max(), tol)
                   for k, tol in self.tolerances.items()}
         points, aperture = self.problem.gamma.gathered(self.problem.flow.aperture.x.array)
@@ -553,12 +612,18 @@ class KGDVerification(Verification):
         self.profile = (s, aperture, te[-1])
         out = {"benchmark": "kgd", "regime": self.regime, "solution": sol.regime,
                "total_rate_m2_per_s": self.rate, "dimensionless_toughness_K_m": self.km,
+               "mesh_size_m": self.mesh_size, "toughness_factor": self.toughness_factor,
+               "effective_dimensionless_toughness_K_m": self.effective_km,
                "time_shift_s": float(te[0] - t[0]), "compared_from_s": float(t[late][0])
                if late.any() else None,
                "max_relative_errors": {k: float(v.max()) for k, v in errors.items()},
                "final": {k: float(measured[k][-1]) for k in measured},
                "final_reference": {k: float(reference[k][-1]) for k in reference},
                "errors": checks, "passed": all(c["passed"] for c in checks.values())}
+        if self.nominal_solution is not None:
+            nominal = relative_errors(references(self.nominal_solution))
+            out["max_relative_errors_nominal_toughness"] = {k: float(v.max())
+                                                            for k, v in nominal.items()}
         return out
 
     def plot(self, output):
@@ -576,9 +641,15 @@ class KGDVerification(Verification):
                    lambda x: 1e3 * sol.inlet_opening(x)),
                   ("inlet net pressure p(0) [MPa]", pressure / 1e6,
                    lambda x: sol.inlet_pressure(x) / 1e6)]
-        for ax, (label, values, exact) in zip(axes, series):
+        nominal = self.nominal_solution
+        for k, (ax, (label, values, exact)) in enumerate(zip(axes, series)):
             ax.plot(te, values, "o", ms=3, label="hfcoupled")
-            ax.plot(fine, [exact(x) for x in fine], "-", label=sol.regime)
+            ax.plot(fine, [exact(x) for x in fine], "-",
+                    label=sol.regime + (", K_eff" if nominal is not None else ""))
+            if nominal is not None:
+                plain = (nominal.half_length, lambda x: 1e3 * nominal.inlet_opening(x),
+                         lambda x: nominal.inlet_pressure(x) / 1e6)[k]
+                ax.plot(fine, [plain(x) for x in fine], "--", lw=0.8, label="nominal K_IC")
             ax.axvline(te[0] + 0.5 * (t[-1] - t[0]), color="0.6", lw=0.8, ls=":")
             if te[-1] > 3 * first:
                 ax.set_xscale("log")
@@ -596,5 +667,6 @@ class KGDVerification(Verification):
         ax.set_title(f"opening at t = {t[-1]:.3g} s")
         ax.legend(fontsize=8)
         fig.suptitle(f"KGD — {self.case['case.name']}: {self.regime}"
-                     + (f", K_m = {self.km:.3g}" if self.km is not None else ""))
+                     + (f", K_m = {self.km:.3g} (K_eff: {self.effective_km:.3g})"
+                        if self.km is not None else ""))
         output.save_figure(fig, "kgd.png")
