@@ -362,16 +362,19 @@ def _keys() -> list[Key]:
           "Linear solver: MUMPS LU, or GMRES with a fieldsplit preconditioner (GAMG on u with "
           "the rigid-body near-nullspace, GAMG on the pressure Schur complement).",
           choices=("mumps", "fieldsplit")),
-        K("solver.fracture_linear", str, "mumps", "-", "mumps | fieldsplit",
+        K("solver.fracture_linear", str, "mumps", "-", "mumps | fieldsplit | fieldsplit_amg",
           "Linear solver of the monolithic (u, p_m, p_f) Newton of a fluid-driven fracture "
           "(fracture.flow = lubrication): MUMPS LU, or GMRES (solver.rtol, "
           "solver.max_iterations) with a block-triangular Schur fieldsplit preconditioner of "
-          "u and (p_m, p_f): MUMPS LU on the u block and on the Schur complement "
-          "approximation A_pp − A_pu diag(A_uu)⁻¹ A_up (GAMG on u does not converge for a "
-          "cored crack band: hfcoupled/coupling.py). Slower than mumps, and its GMRES "
-          "iterations grow with the mesh (about 16, 20, 50 per Newton iteration at 17k, 44k, "
-          "140k dofs): a base for an AMG on u, not yet a gain.",
-          choices=("mumps", "fieldsplit")),
+          "u and (p_m, p_f), MUMPS LU on the Schur complement approximation "
+          "A_pp − A_pu diag(A_uu)⁻¹ A_up and on the u block (fieldsplit: its GMRES "
+          "iterations grow with the mesh, about 16, 20, 50 per Newton iteration at 17k, 44k, "
+          "140k dofs) or, on the u block, GAMG (rigid-body near-nullspace) combined with "
+          "MUMPS on the crack band's rows only (fieldsplit_amg: GAMG alone does not converge "
+          "for a cracked body; hfcoupled/coupling.py, BandedAMG). fieldsplit_amg: 20–30 "
+          "GMRES iterations per Newton iteration at h = ℓ and ℓ/2 on the KGD case; on one "
+          "core 2–4 times slower than mumps up to 30k dofs.",
+          choices=("mumps", "fieldsplit", "fieldsplit_amg")),
         K("solver.rtol", float, 1e-10, "-", "0 < value < 1",
           "Relative residual tolerance of the iterative linear solver.", lambda v: 0 < v < 1),
         K("solver.max_iterations", int, 500, "-", ">= 1",

@@ -64,14 +64,9 @@ MUMPS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "m
 #: triangular Schur fieldsplit of u and p = (p_m, p_f). The Schur complement is
 #: preconditioned by A_pp − A_pu diag(A_uu)⁻¹ A_up (selfp): A_pp alone (a11) does not
 #: converge in 500 iterations, its p_f block −G² Δt T all but vanishing for a viscous fluid.
-#: Both blocks are factorised by MUMPS: GAMG (rigid-body near-nullspace, threshold 0.01 to
-#: 0.2, Chebyshev or SOR smoothing, node blocks of 2) took 400–670 CG iterations on A_uu
-#: alone, made ill-conditioned by the cored crack band (d = 1; 48 iterations without the
-#: core or with a residual stiffness of 1e-2; a likely cause, not verified: a broken cell in
-#: compression keeps its bulk modulus and loses its shear stiffness, so its low-energy modes
-#: are shears, not rigid motions), and GAMG on the pressure block took 170–200 outer
-#: iterations; with both LU, 17 (measured on the first Jacobian of the tests' viscous
-#: injection, tests/test_fracture_fieldsplit.py)
+#: Both blocks are factorised by MUMPS: 17 GMRES iterations on the first Jacobian of the
+#: tests' viscous injection (tests/test_fracture_fieldsplit.py); GAMG on the pressure block
+#: took 170–200. For GAMG on the u block see :data:`FIELDSPLIT_AMG`.
 FIELDSPLIT = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_pc_side": "right",
               "ksp_atol": 0.0, "pc_type": "fieldsplit", "pc_fieldsplit_type": "schur",
               "pc_fieldsplit_schur_fact_type": "upper",
@@ -80,6 +75,126 @@ FIELDSPLIT = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_pc_side": "rig
               "fieldsplit_u_pc_factor_mat_solver_type": "mumps",
               "fieldsplit_p_ksp_type": "preonly", "fieldsplit_p_pc_type": "lu",
               "fieldsplit_p_pc_factor_mat_solver_type": "mumps"}
+#: ``solver.fracture_linear = "fieldsplit_amg"``: :data:`FIELDSPLIT` with the u block
+#: preconditioned by :class:`BandedAMG` (GAMG on A_uu plus MUMPS on the crack band's rows
+#: only) instead of its LU; the options of its GAMG and of its band solve carry the prefixes
+#: ``fieldsplit_u_amg_`` and ``fieldsplit_u_band_``. The GAMG: node blocks of 2 (the u index
+#: set's block size; with scalar aggregates of one dof and three rigid-body modes a coarse
+#: diagonal vanished and SOR gave NaN on the KGD case), the rigid-body near-nullspace,
+#: threshold 0.05, SOR smoothing (Chebyshev/Jacobi, the default: 30–210 outer iterations on
+#: the KGD case's Jacobians, against 17–23)
+FIELDSPLIT_AMG = {**{k: v for k, v in FIELDSPLIT.items()
+                     if not k.startswith("fieldsplit_u_")},
+                  "fieldsplit_u_ksp_type": "preonly", "fieldsplit_u_pc_type": "none",
+                  "fieldsplit_u_amg_pc_type": "gamg", "fieldsplit_u_amg_pc_gamg_threshold": 0.05,
+                  "fieldsplit_u_amg_mg_levels_ksp_type": "richardson",
+                  "fieldsplit_u_amg_mg_levels_pc_type": "sor",
+                  "fieldsplit_u_band_ksp_type": "preonly", "fieldsplit_u_band_pc_type": "lu",
+                  "fieldsplit_u_band_pc_factor_mat_solver_type": "mumps"}
+#: the PETSc options of each ``solver.fracture_linear``
+FRACTURE_LINEAR_SOLVERS = {"mumps": MUMPS, "fieldsplit": FIELDSPLIT,
+                           "fieldsplit_amg": FIELDSPLIT_AMG}
+#: :class:`BandedAMG`'s band: the displacement dofs where d >= this. Measured (CG/GMRES on
+#: A_uu alone to 1e-8, the tests' viscous injection): GAMG alone 440–740 iterations; with the
+#: band d >= 0.999 (the broken core) 120, 0.9: 57, 0.5: 18, 0.1: 15 (the band's size 534,
+#: 584, 1002, 1894 of 14894 u dofs)
+BAND_DAMAGE = 0.5
+
+
+class BandedAMG:
+    """Preconditioner of the displacement block A_uu of a cracked body (a PETSc python PC
+    context): GAMG on A_uu, combined symmetric-multiplicatively with an exact (MUMPS) solve
+    on the rows of the crack band (the u dofs where d >= :data:`BAND_DAMAGE`),
+
+        y = M r,   y += E A_bb⁻¹ Eᵀ (r − A y),   y += M (r − A y),
+
+    M one GAMG V-cycle, E the injection of the band rows, A_bb = Eᵀ A E.
+
+    GAMG alone does not resolve the band: its broken cells (d = 1, stiffness k_res = 1e-6 of
+    the rock's) and the steep stiffness gradient across its flanks make A_uu a high-contrast
+    operator, and CG with GAMG took 440–740 iterations on it, 12–21 on the same mesh intact
+    (d = 0), 93, 219, 460 with k_res = 1e-2, 1e-3, 1e-4 (the tests' viscous injection). The
+    slow error of the V-cycles sat in the band's dofs. The band is a strip of a few cells
+    across the crack, so its LU costs about as much as its length in cells (1002 of the 14894
+    u dofs of that case, 550 of the 26k of the KGD case at h = ℓ/2), and what it leaves,
+    the smooth rock around the crack, is what GAMG is good at. An auxiliary operator, GAMG of
+    A_uu with k_res = 1e-2 or 1e-4 in the band applied to the true A_uu, did not help (CG
+    1000+ and 735 iterations).
+
+    ``band()`` gives this rank's band rows as positions among its rows of the u block; it is
+    called at every set-up (every Newton iteration: the damage may have changed since the
+    last solve). The solve on the band is one MUMPS factorisation of the (distributed) band
+    matrix, so the preconditioner does not depend on the partition except through GAMG's
+    aggregates.
+    """
+
+    def __init__(self, band):
+        self.band = band
+        self._amg = self._band_solver = self._band_matrix = self._band_rows = None
+        self._residual = self._correction = self._band_residual = self._band_solution = None
+
+    def setUp(self, pc: PETSc.PC) -> None:
+        A, P = pc.getOperators()
+        comm = P.getComm()
+        if self._amg is None:
+            prefix = pc.getOptionsPrefix() or ""
+            self._amg = PETSc.PC().create(comm)
+            self._amg.setOptionsPrefix(prefix + "amg_")
+            self._band_solver = PETSc.KSP().create(comm)
+            self._band_solver.setOptionsPrefix(prefix + "band_")
+            self._amg.setFromOptions()
+            self._band_solver.setFromOptions()
+        self._amg.setOperators(A, P)
+        self._amg.setUp()
+        self._destroy_band()
+        rows = (P.getOwnershipRange()[0] + self.band()).astype(PETSc.IntType)
+        self._band_rows = PETSc.IS().createGeneral(rows, comm=comm)
+        if self._band_rows.getSize() > 0:
+            self._band_matrix = P.createSubMatrix(self._band_rows, self._band_rows)
+            self._band_solver.reset()  # the band may have grown since the last set-up
+            self._band_solver.setOperators(self._band_matrix)
+            self._band_solver.setUp()
+            self._band_residual, self._band_solution = self._band_matrix.createVecs()
+        if self._residual is None or self._residual.getSizes() != A.getSizes()[0]:
+            for vec in (self._residual, self._correction):
+                if vec is not None:
+                    vec.destroy()
+            self._residual, self._correction = A.createVecLeft(), A.createVecLeft()
+        self._operator = A
+
+    def apply(self, pc: PETSc.PC, x: PETSc.Vec, y: PETSc.Vec) -> None:
+        self._amg.apply(x, y)
+        if self._band_matrix is None:  # no band (an intact body): GAMG alone
+            return
+        r, band = self._residual, self._band_rows
+        self._operator.mult(y, r)
+        r.aypx(-1.0, x)
+        part = r.getSubVector(band)
+        part.copy(self._band_residual)
+        r.restoreSubVector(band, part)
+        self._band_solver.solve(self._band_residual, self._band_solution)
+        part = y.getSubVector(band)
+        part.axpy(1.0, self._band_solution)
+        y.restoreSubVector(band, part)
+        self._operator.mult(y, r)
+        r.aypx(-1.0, x)
+        self._amg.apply(r, self._correction)
+        y.axpy(1.0, self._correction)
+
+    def _destroy_band(self) -> None:
+        for obj in (self._band_rows, self._band_matrix, self._band_residual,
+                    self._band_solution):
+            if obj is not None:
+                obj.destroy()
+        self._band_rows = self._band_matrix = None
+        self._band_residual = self._band_solution = None
+
+    def destroy(self, pc: PETSc.PC) -> None:
+        self._destroy_band()
+        for obj in (self._amg, self._band_solver, self._residual, self._correction):
+            if obj is not None:
+                obj.destroy()
+        self._amg = self._band_solver = self._residual = self._correction = None
 
 
 class CrackGrowthExceeded(RuntimeError):
@@ -249,9 +364,9 @@ class HydraulicFracture(Poroelasticity):
                  pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),
                  options_prefix: str = "biot_", fracture_linear_solver: str = "mumps",
                  **kwargs):
-        if fracture_linear_solver not in ("mumps", "fieldsplit"):
+        if fracture_linear_solver not in FRACTURE_LINEAR_SOLVERS:
             raise ValueError(f"solver.fracture_linear = {fracture_linear_solver!r}: allowed "
-                             f"mumps, fieldsplit")
+                             f"{', '.join(FRACTURE_LINEAR_SOLVERS)}")
         if fixed_pressure and leakoff.model == "coupled":
             raise ValueError("leakoff.model = 'coupled' is not allowed with a fixed fracture "
                              "pressure (fracture.flow = 'pressure'): the leak-off needs the "
@@ -294,6 +409,7 @@ class HydraulicFracture(Poroelasticity):
         self.injected_volume = self.leaked_volume = self.initial_volume = 0.0
         self.rebuilds = 0
         self._snes = self._load = self._X = self._F = self._J = None
+        self._band_amg = self._damage_at_u = self._damage_at_u_expression = None
 
     # ------------------------------------------------------------------ Γ_h
     def update_fracture(self, reroute: bool = False) -> bool:
@@ -527,10 +643,12 @@ class HydraulicFracture(Poroelasticity):
         snes = PETSc.SNES().create(self.comm)
         snes.setOptionsPrefix(SNES_PREFIX)
         opts = PETSc.Options()
-        chosen = dict(MUMPS if self.fracture_linear_solver == "mumps" else FIELDSPLIT)
-        if self.fracture_linear_solver == "fieldsplit":
+        chosen = dict(FRACTURE_LINEAR_SOLVERS[self.fracture_linear_solver])
+        iterative = self.fracture_linear_solver != "mumps"
+        if iterative:
             chosen.update(ksp_rtol=self.linear_rtol, ksp_max_it=self.linear_max_iterations)
-        for key in {**MUMPS, **FIELDSPLIT}.keys() - chosen.keys():  # left by an earlier run
+        every = {key for options in FRACTURE_LINEAR_SOLVERS.values() for key in options}
+        for key in every - chosen.keys():  # left by an earlier run
             opts.delValue(f"{SNES_PREFIX}{key}")
         for key, value in {"snes_type": "newtonls", "snes_linesearch_type": "basic",
                            "snes_rtol": max(self.newton_rtol, FRACTURE_RTOL), "snes_atol": 0.0,
@@ -539,8 +657,9 @@ class HydraulicFracture(Poroelasticity):
             opts[f"{SNES_PREFIX}{key}"] = value
         snes.setFunction(self._snes_residual, self._F)
         snes.setFromOptions()
-        if self.fracture_linear_solver == "fieldsplit":
+        if iterative:
             self._setup_fieldsplit_is(snes.getKSP().getPC())
+        self._band_amg = None  # attached at the first Jacobian (_attach_band_amg)
         # the cored band's first iterates have large residuals on its broken cells (see
         # Poroelasticity._line_search): no divergence test on ‖R‖
         snes.setDivergenceTolerance(1e300)
@@ -560,8 +679,42 @@ class HydraulicFracture(Poroelasticity):
         pressures = np.concatenate([self._index_set(self._p_dofs, start).getIndices(),
                                     start + n_state + np.arange(n_flow)])
         is_p = PETSc.IS().createGeneral(pressures.astype(PETSc.IntType), comm=self.comm)
+        if self.fracture_linear_solver == "fieldsplit_amg":
+            pairs = self._u_dofs.reshape(-1, 2)  # V's dofs: node k's x, y at 2k, 2k + 1
+            pairs = pairs[pairs[:, 0] < self.W.dofmap.index_map.size_local]
+            if not np.array_equal(pairs[:, 1], pairs[:, 0] + 1):
+                raise RuntimeError("solver.fracture_linear = 'fieldsplit_amg': the x and y "
+                                   "displacement dofs of a node are not consecutive in the "
+                                   "(u, p_m) space, so GAMG cannot take them as node blocks")
+            is_u.setBlockSize(2)
+            is_u.compose("nearnullspace", self._rigid_body_modes(is_u, start))
         pc.setFieldSplitIS(("u", is_u), ("p", is_p))
         self._index_sets = (is_u, is_p)
+
+    def _attach_band_amg(self, J: PETSc.Mat) -> None:
+        """Make :class:`BandedAMG` the u block's preconditioner. PCFieldSplit creates the
+        block's KSP only when it is set up, so it is set up here, in the first Jacobian's
+        callback (with that Jacobian: the SNES then finds it up to date)."""
+        ksp = self._snes.getKSP()
+        ksp.setOperators(J, J)
+        pc = ksp.getPC()
+        pc.setUp()
+        u_pc = pc.getFieldSplitSubKSP()[0].getPC()
+        self._band_amg = BandedAMG(self._band_rows)
+        u_pc.setType(PETSc.PC.Type.PYTHON)
+        u_pc.setPythonContext(self._band_amg)
+
+    def _band_rows(self) -> np.ndarray:
+        """This rank's u dofs where d >= :data:`BAND_DAMAGE`, as positions among its rows of
+        the u block (the owned u dofs in ascending order, as in the u index set)."""
+        if self._damage_at_u is None:
+            self._damage_at_u = fem.Function(self.V)
+            self._damage_at_u_expression = fem.Expression(
+                ufl.as_vector([self.damage, self.damage]), self.V.element.interpolation_points)
+        self._damage_at_u.interpolate(self._damage_at_u_expression)
+        owned = np.sort(self._u_dofs[self._u_dofs < self.W.dofmap.index_map.size_local])
+        band = self._u_dofs[self._damage_at_u.x.array >= BAND_DAMAGE]
+        return np.searchsorted(owned, np.sort(band[band < self.W.dofmap.index_map.size_local]))
 
     def _unpack(self, X: PETSc.Vec) -> None:
         n_state, n_flow = self._num_owned, self.gamma.num_owned
@@ -608,6 +761,8 @@ class HydraulicFracture(Poroelasticity):
         self._unpack(X)
         self._assemble_jacobian(self._current_drained)
         self._assemble_monolithic(out=J)
+        if self.fracture_linear_solver == "fieldsplit_amg" and self._band_amg is None:
+            self._attach_band_amg(J)
 
     def _assemble_monolithic(self, out=None) -> PETSc.Mat:
         G, dt = self.pressure_scale, self._dt
