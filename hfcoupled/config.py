@@ -371,9 +371,11 @@ def _keys() -> list[Key]:
           "iterations grow with the mesh, about 16, 20, 50 per Newton iteration at 17k, 44k, "
           "140k dofs) or, on the u block, GAMG (rigid-body near-nullspace) combined with "
           "MUMPS on the crack band's rows only (fieldsplit_amg: GAMG alone does not converge "
-          "for a cracked body; hfcoupled/coupling.py, BandedAMG). fieldsplit_amg: 20–30 "
-          "GMRES iterations per Newton iteration at h = ℓ and ℓ/2 on the KGD case; on one "
-          "core 2–4 times slower than mumps up to 30k dofs.",
+          "for a cracked body; hfcoupled/coupling.py, BandedAMG). Measured on the one-wing KGD "
+          "case at h = ℓ, ℓ/2, ℓ/4 (12k, 30k, 83k dofs): fieldsplit 6.6, 6.4, 51 and "
+          "fieldsplit_amg 17, 20, 47 GMRES iterations per Newton iteration (the u block alone "
+          "15, 15, 18: what grows is the Schur complement's approximation), on one core 2.6, "
+          "1.7, 3.0 times the wall time of mumps.",
           choices=("mumps", "fieldsplit", "fieldsplit_amg")),
         K("solver.rtol", float, 1e-10, "-", "0 < value < 1",
           "Relative residual tolerance of the iterative linear solver.", lambda v: 0 < v < 1),

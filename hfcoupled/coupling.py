@@ -82,7 +82,14 @@ FIELDSPLIT = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_pc_side": "rig
 #: set's block size; with scalar aggregates of one dof and three rigid-body modes a coarse
 #: diagonal vanished and SOR gave NaN on the KGD case), the rigid-body near-nullspace,
 #: threshold 0.05, SOR smoothing (Chebyshev/Jacobi, the default: 30–210 outer iterations on
-#: the KGD case's Jacobians, against 17–23)
+#: the KGD case's Jacobians, against 17–23). Measured on benchmarks/cases/kgd_one_wing.toml
+#: (refinement mesh_size h = ℓ, ℓ/2, ℓ/4: 12k, 30k, 83k dofs; to t = 6, 6, 2.1 s; the same
+#: Newton iterations and well pressures to 1e-10 as mumps): GMRES iterations per Newton
+#: iteration 17, 20, 47 (fieldsplit, LU on u: 6.6, 6.4, 51); on A_uu alone, GMRES with
+#: BandedAMG to 1e-8 took 15, 15, 18 (GAMG alone 400+, 156, 1000+), so the growth at ℓ/4 is
+#: the Schur complement's (selfp) approximation, not the u block's. Wall time on one core
+#: 21, 197, 104 s against mumps 8.2, 112, 35 s and fieldsplit 12, 154, 140 s: in 2D, MUMPS
+#: stays the faster solver at these sizes
 FIELDSPLIT_AMG = {**{k: v for k, v in FIELDSPLIT.items()
                      if not k.startswith("fieldsplit_u_")},
                   "fieldsplit_u_ksp_type": "preonly", "fieldsplit_u_pc_type": "none",
@@ -111,15 +118,16 @@ class BandedAMG:
     M one GAMG V-cycle, E the injection of the band rows, A_bb = Eᵀ A E.
 
     GAMG alone does not resolve the band: its broken cells (d = 1, stiffness k_res = 1e-6 of
-    the rock's) and the steep stiffness gradient across its flanks make A_uu a high-contrast
-    operator, and CG with GAMG took 440–740 iterations on it, 12–21 on the same mesh intact
-    (d = 0), 93, 219, 460 with k_res = 1e-2, 1e-3, 1e-4 (the tests' viscous injection). The
-    slow error of the V-cycles sat in the band's dofs. The band is a strip of a few cells
-    across the crack, so its LU costs about as much as its length in cells (1002 of the 14894
-    u dofs of that case, 550 of the 26k of the KGD case at h = ℓ/2), and what it leaves,
-    the smooth rock around the crack, is what GAMG is good at. An auxiliary operator, GAMG of
-    A_uu with k_res = 1e-2 or 1e-4 in the band applied to the true A_uu, did not help (CG
-    1000+ and 735 iterations).
+    the rock's: in the tests' pressurised crack they are in tension, their dofs' diagonal
+    1e-6 of the intact one) and the steep stiffness gradient across its flanks make A_uu a
+    high-contrast operator, and CG with GAMG took 440–740 iterations on it, 12–21 on the same
+    mesh intact (d = 0), 93, 219, 460 with k_res = 1e-2, 1e-3, 1e-4 (default GAMG options, the
+    tests' viscous injection). The slow error of the V-cycles sat in the band's dofs. The
+    band is a strip of a few cells across the crack, its LU cost growing with its length
+    (1002 of the 14894 u dofs of that case; 224, 550, 1558 of the 11k, 26k, 74k of the KGD
+    case at h = ℓ, ℓ/2, ℓ/4), and what it leaves, the smooth rock around the crack, is what
+    GAMG is good at. An auxiliary operator, GAMG of A_uu with k_res = 1e-2 or 1e-4 in the
+    band applied to the true A_uu, did not help (CG 1000+ and 735 iterations).
 
     ``band()`` gives this rank's band rows as positions among its rows of the u block; it is
     called at every set-up (every Newton iteration: the damage may have changed since the
@@ -130,6 +138,7 @@ class BandedAMG:
 
     def __init__(self, band):
         self.band = band
+        self._operator = None
         self._amg = self._band_solver = self._band_matrix = self._band_rows = None
         self._residual = self._correction = self._band_residual = self._band_solution = None
 
@@ -325,7 +334,8 @@ class HydraulicFracture(Poroelasticity):
     (R_lub in m², the pressure unknown (p_f − p_0)/G with G the shear modulus: the blocks then
     all scale like G, and the (u, p_f) coupling blocks are transposes of each other up to the
     flow term). The linear solver (``solver.fracture_linear``) is MUMPS LU or GMRES with a
-    Schur fieldsplit of u and (p_m, p_f) (:data:`FIELDSPLIT`). The t = 0+ load step keeps p_f at
+    Schur fieldsplit of u and (p_m, p_f), LU or :class:`BandedAMG` on the u block
+    (:data:`FIELDSPLIT`, :data:`FIELDSPLIT_AMG`). The t = 0+ load step keeps p_f at
     its initial value (no fluid has been injected).
 
     Coupled leak-off (``leakoff.model = "coupled"``): vertex i of Γ_h loses
