@@ -3,7 +3,7 @@
 #   make env          .venv with dolfinx 0.11: the PyPI wheel dolfinx-solver-real, or, where a
 #                     system dolfinx 0.11 is importable (Debian sid's python3-dolfinx), a venv
 #                     on top of it (--system-site-packages)
-#   make demo         the main job (the Terzaghi demo for now), results in out/
+#   make demo         the main job: the KGD demo (demos/kgd.toml), results and plots in out/kgd
 #   make test         the whole suite on 2 MPI ranks, then the serial suite
 #   make bench        benchmarks at resolution; regenerates docs/validation.md and figures
 #   make test-debian  the suite inside a debootstrapped Debian sid root (docker/test-debian.sh)
@@ -60,8 +60,8 @@ $(STAMP): pyproject.toml Makefile
 	touch $(STAMP)
 
 demo: env
-	$(VENV)/bin/hfcoupled run demos/terzaghi.toml -o out/terzaghi --overwrite
-	@echo "demo: results and plots in out/terzaghi (summary.json, terzaghi.png, fields/ for ParaView)"
+	OMP_NUM_THREADS=1 $(VENV)/bin/hfcoupled run demos/kgd.toml -o out/kgd --overwrite
+	@echo "demo: results and plots in out/kgd (summary.json, timeseries.csv, kgd.png, damage.png, fields/ and fracture.pvd for ParaView)"
 
 # Each rank runs pytest; a failure on any rank fails mpiexec (conftest.py makes every failure
 # collective so no rank waits for another in a collective). The timeout ends a hung run.

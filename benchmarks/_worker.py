@@ -12,7 +12,10 @@ SPEC is a JSON object:
 - ``fracture`` (optional, true): return the final Γ_h with p_f and w (fluid-driven fractures);
 - ``timers`` (optional, true): measure the wall time spent in the (u, p_m) Newton solves
   (``Poroelasticity.apply_load``, ``step``, ``resolve``) and in the damage minimisations
-  (``DamageField.solve``), by wrapping those methods in this process only.
+  (``DamageField.solve``), by wrapping those methods in this process only; for a
+  fluid-driven fracture also, within the Newton, the operators of each solve (the aperture
+  matrix), the residual and the Jacobian assembly, and, outside it, the extraction and
+  rebuild of Γ_h (``HydraulicFracture.update_fracture``).
 
 OUT (written by rank 0) holds the resolved overrides, ``summary`` (as summary.json),
 the requested ``columns`` (and ``profiles``), ``wall_s`` (the run, measured here), with
@@ -83,6 +86,16 @@ def install_timers() -> dict:
     for name in ("apply_load", "step", "resolve"):  # each calls Newton once, none the others
         timed(Poroelasticity, name, "mechanics_solve_s")
     timed(DamageField, "solve", "damage_solve_s")
+    # a fluid-driven fracture: parts of mechanics_solve_s (its (u, p_m, p_f) Newton), and the
+    # extraction of Γ_h with the rebuild of its spaces and operators (outside it)
+    from hfcoupled.coupling import HydraulicFracture
+
+    totals.update({"fracture_operators_s": 0.0, "fracture_residual_assembly_s": 0.0,
+                   "fracture_jacobian_assembly_s": 0.0, "fracture_extraction_s": 0.0})
+    timed(HydraulicFracture, "_prepare", "fracture_operators_s")
+    timed(HydraulicFracture, "_snes_residual", "fracture_residual_assembly_s")
+    timed(HydraulicFracture, "_snes_jacobian", "fracture_jacobian_assembly_s")
+    timed(HydraulicFracture, "update_fracture", "fracture_extraction_s")
     return totals
 
 
