@@ -292,13 +292,14 @@ def _keys() -> list[Key]:
           "its ridge that hold it shut against the fluid (hfcoupled/coupling.py, "
           "HydraulicFracture.broken_segments). 0: none. Default: damage.initial_crack_core.",
           _nonnegative, derived=lambda c: c["damage.initial_crack_core"]),
-        K("leakoff.model", str, "none", "-", " | ".join(LEAKOFF_MODELS),
+        K("leakoff.model", str, _REQUIRED, "-", " | ".join(LEAKOFF_MODELS),
           "Fluid loss from the fracture (per unit length, both faces): none; "
           "carter: 2 C_L/sqrt(t − t_0) (t_0: when the fracture reached the point), lost; "
           "coupled: λ_L (p_f − p_m), p_m the matrix pore pressure next to the fracture, into "
-          "the matrix as a source of its mass balance (docs: hfcoupled/coupling.py). The "
-          "default stays none: coupled would change every existing run with a permeable "
-          "matrix.", choices=LEAKOFF_MODELS),
+          "the matrix as a source of its mass balance (docs: hfcoupled/coupling.py). "
+          "Default: coupled where the fluid flows (fracture.flow = lubrication), else none.",
+          choices=LEAKOFF_MODELS,
+          derived=lambda c: "coupled" if c["fracture.flow"] == "lubrication" else "none"),
         K("leakoff.carter_coefficient", float, 0.0, "m/s^0.5", ">= 0",
           "carter: C_L (per face).", _nonnegative),
         K("leakoff.coefficient", float, _REQUIRED, "m/(Pa s)", ">= 0",

@@ -844,6 +844,13 @@ class HydraulicFracture(Poroelasticity):
     def _monolithic(self, drained: bool) -> StepReport:
         self._prepare(drained)
         self._pack(self._X)
+        if self.leakoff.into_matrix and self._J is not None:
+            # C keeps only its nonzeros (_build_matrix_mean), so the leak blocks' sparsity
+            # follows the damage, which changes between the staggered iterations: a Jacobian
+            # converted into the previous matrix's pattern corrupted memory on 2 ranks
+            # (double free in the KGD test); within one Newton solve C is fixed
+            self._J.destroy()
+            self._J = None
         if self._J is None:
             self._unpack(self._X)
             self._assemble_jacobian(drained)

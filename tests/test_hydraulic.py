@@ -113,7 +113,7 @@ def test_monolithic_jacobian_is_exact(fluid):
     assert max(errors) < 1e-6
 
 
-@pytest.mark.parametrize("leakoff", [{}, {"leakoff__model": "carter",
+@pytest.mark.parametrize("leakoff", [{"leakoff__model": "none"}, {"leakoff__model": "carter",
                                           "leakoff__carter_coefficient": 1e-6},
                                       {"leakoff__model": "coupled",
                                        "rock__permeability": 1e-15}])
@@ -131,7 +131,7 @@ def test_injection_conserves_the_fluid_mass(leakoff):
     assert np.allclose(stored - initial, injected, rtol=1e-3, atol=0)
     assert (ts.column("well_pressure_0")[1:] > 0.5e6).all()   # injection raises the pressure
     assert result.summary["fracture"]["mass_balance_error_max"] < 1e-3
-    model = leakoff.get("leakoff__model", "none")
+    model = leakoff["leakoff__model"]
     if model == "carter":  # on an unchanged Γ_h reached at t = 0: 4 C_L |Γ_h| sqrt(t) exactly
         assert (ts.column("fracture_length") == ts.column("fracture_length")[0]).all()
         expected = 4 * 1e-6 * ts.column("fracture_length") * np.sqrt(ts.column("time"))
