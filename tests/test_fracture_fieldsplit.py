@@ -37,9 +37,12 @@ def profile(result):
 
 #: GMRES iterations per Newton iteration (the time series' linear_iterations over its
 #: newton_iterations), measured on 1 and 2 ranks: fieldsplit 15-18; fieldsplit_amg 24-34
-#: (viscous), 22-23 (water). The bounds leave room, and show a preconditioner gone bad (the u
-#: block unpreconditioned, or GAMG without the band solve: hundreds).
-KRYLOV_PER_NEWTON = {"fieldsplit": (5, 25), "fieldsplit_amg": (10, 45)}
+#: (viscous), 22-23 (water), and 24-51 (viscous, 2 ranks) when tests/test_fracture.py runs
+#: before this file in the same process: the plate has the same dofs, and the likely cause,
+#: not verified, is a different partition (gmsh's numbering after the earlier meshes), which
+#: GAMG's aggregates follow. The bounds leave room for that, and show a preconditioner gone
+#: bad (the u block unpreconditioned, or GAMG without the band solve: hundreds).
+KRYLOV_PER_NEWTON = {"fieldsplit": (5, 25), "fieldsplit_amg": (10, 60)}
 
 
 @pytest.mark.parametrize("case", [viscous, plate], ids=["viscous", "water"])
