@@ -21,6 +21,7 @@ the cost split of docs/performance.md.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -40,13 +41,29 @@ COLUMNS = ["time", "effective_time", "half_length", "half_length_reference",
 
 
 def spec(label: str, viscosity: float, end: float, timers: bool = False) -> dict:
-    return {"name": label, "case": CASE, "columns": COLUMNS, "timers": timers,
+    return {"name": label, "case": CASE, "columns": COLUMNS, "timers": timers, "fracture": True,
             "set": {"fluid.viscosity": viscosity, "time.end": end}}
+
+
+def dry_tip_toughness(out: dict) -> dict:
+    """The stress intensity of the final state if the net pressure p(0) acted on Γ_h only:
+    K = p sqrt(π l) (2/π) arcsin(l_Γ/l) (a crack of half-length l loaded over |x| < l_Γ;
+    Tada, Paris & Irwin), l the fracture's half-length, l_Γ Γ_h's extent from the well. For
+    a toughness-dominated crack (p uniform) it is the toughness the crack grows at."""
+    v = out["summary"]["verification"]
+    extent = max(x for x, _ in out["fracture"]["vertices"])  # the well at x = 0 (one wing)
+    length, pressure = v["final"]["half_length"], v["final"]["inlet_net_pressure"]
+    ratio = min(extent / length, 1.0)
+    return {"gamma_extent_m": extent, "half_length_m": length,
+            "K_dry_tip": pressure * math.sqrt(math.pi * length) * 2 / math.pi * math.asin(ratio),
+            "K_wet_tip": pressure * math.sqrt(math.pi * length)}
 
 
 def digest(out: dict) -> dict:
     v = out["summary"]["verification"]
     return {"name": out["name"], "ranks": out["ranks"], "dofs": out["summary"]["dofs"],
+            "versions": out["versions"], "tip": dry_tip_toughness(out),
+            "toughness_factor": v["toughness_factor"],
             "wall_s": out["wall_s"], "split_s": out.get("split_s"),
             "K_m": v["dimensionless_toughness_K_m"],
             "K_m_effective": v["effective_dimensionless_toughness_K_m"],
@@ -80,7 +97,7 @@ def compute(jobs: int) -> dict:
                           launcher=launcher + ["-n", "2"], label=NAME)[0]
         parallel = digest(out)
         parallel["difference_from_1_rank"] = rank_difference(runs[0], parallel)
-    return {"benchmark": NAME, "machine": C.machine(), "versions": C.source_version(),
+    return {"benchmark": NAME, "machine": C.machine(), "versions": runs[0]["versions"],
             "wall_s": time.perf_counter() - started, "case": CASE, "runs": runs,
             "parallel": parallel, "ranks_tolerance": RANKS_TOLERANCE,
             "command": f".venv/bin/python benchmarks/{NAME}.py --jobs 2"}

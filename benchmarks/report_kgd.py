@@ -1,0 +1,134 @@
+"""Report sections of benchmarks/kgd.py (results/kgd.json), used by report.py."""
+
+from __future__ import annotations
+
+from report import figure, measured, missing, pct, table
+
+NAME = "kgd"
+SECTION = "[KGD](#fracture-kgd-hydraulic-fractures-from-one-well)"
+TITLE = "## Fracture: KGD — hydraulic fractures from one well\n"
+QUANTITIES = (("half_length", "l"), ("inlet_opening", "w(0)"), ("inlet_net_pressure", "p(0)"))
+
+
+def _met(check: dict) -> str:
+    return "yes" if check["passed"] else "**no**"
+
+
+def summary_rows(res) -> list[list[str]]:
+    if res is None:
+        return []
+    rows = []
+    for r in res["runs"]:
+        for key, label in QUANTITIES:
+            check = r["errors"].get(f"{key}_max_relative_error")
+            if check is not None:
+                rows.append([f"KGD {r['name']} (K_m = {r['K_m']:.2f}), {label}",
+                             f"within {check['tolerance']:.0%} of {r['solution']} at K_eff",
+                             pct(check["value"], 1), _met(check), SECTION])
+    p = res.get("parallel")
+    if p is not None:
+        ok = p["difference_from_1_rank"] <= res["ranks_tolerance"]
+        rows.append([f"KGD {res['runs'][0]['name']}: l(t) on 2 ranks against 1",
+                     f"within {res['ranks_tolerance']:.0%}", f"{p['difference_from_1_rank']:.1e}",
+                     "yes" if ok else "**no**", SECTION])
+    return rows
+
+
+def validation_section(res) -> str:
+    out = [TITLE]
+    if res is None:
+        return "\n".join(out) + missing(NAME)
+    out.append(
+        f"**Set-up.** `{res['case']}` (the demo, `make demo`): one wing of a plane-strain "
+        "fracture (the well on the symmetry line x = 0, its rate Q0/2; Q0 = 2e-7 m²/s is the "
+        "total), E' = 56 GPa, K_IC = 1.70 MPa m^0.5, dry impermeable rock, an initial crack of "
+        "0.05 m holding fluid at 3 MPa, h = ℓ = 1 cm along the embedded crack line; the seed's "
+        "three fluids (`fluid.viscosity`). **Reference:** the self-similar toughness–viscosity "
+        "solution of K_m (`hfcoupled/analytical.py`), at the same fluid volume, with the "
+        "phase-field crack's toughness on the mesh K_eff = K_IC sqrt(1 + 3h/(8ℓ)) (Bourdin, "
+        "Francfort & Marigo 2008); errors are the largest over the second half of each run. "
+        "l is Γ_h's extent along the crack line, continued to where d falls to d_c. "
+        "**Tolerances** (issue #4): transition l 5 %, w(0) 10 %; K vertex (K_m ≥ 4) l 3 %, "
+        "w(0) and p(0) 5 %.\n")
+    rows = []
+    for r in res["runs"]:
+        e, n = r["max_relative_errors"], r.get("nominal_errors") or {}
+        rows.append([r["name"], f"{r['K_m']:.2f} ({r['K_m_effective']:.2f})", r["regime"]]
+                    + [pct(e[k], 1) for k, _ in QUANTITIES]
+                    + [" / ".join(pct(n[k], 0) for k, _ in QUANTITIES) if n else "–",
+                       f"{r['mass_balance_error_max']:.0e}", str(r["steps"]),
+                       "yes" if r["passed"] else "**no**"])
+    out.append(table(["fluid", "K_m (K_eff)", "regime", "l", "w(0)", "p(0)",
+                      "nominal K_IC: l / w / p", "mass balance", "steps", "passed"], rows)
+               + "\n")
+    p = res.get("parallel")
+    if p is not None:
+        out.append(f"On 2 ranks the {res['runs'][0]['name']} run's l(t) differs from the 1-rank "
+                   f"run by at most {p['difference_from_1_rank']:.1e} over the second half "
+                   f"(tolerance {res['ranks_tolerance']:.0%}); its errors there: "
+                   + ", ".join(f"{label} {pct(p['max_relative_errors'][k], 1)}"
+                               for k, label in QUANTITIES) + ".\n")
+    out.append(figure(NAME, "KGD l, w(0), p(0) against the transition solution"))
+    out.append(
+        "**Reading.** The seed reports K_m = 1.44, 2.15, 13.77 for these fluids with Q0 the "
+        "total rate; we compute 1.42, 2.13, 13.6 (with Q0 per wing they would be 19 % larger). "
+        "Against the nominal K_IC the errors are larger where toughness matters: the "
+        "phase-field crack on this mesh is tougher by sqrt(1 + 3h/(8ℓ)) = 1.17.\n")
+    tough = max(res["runs"], key=lambda r: r["K_m"])
+    if "tip" in tough:
+        t = tough["tip"]
+        k_eff = 1.70e6 * tough["toughness_factor"]
+        out.append(
+            f"**The toughness-dominated runs fail, and why.** The fluid fills Γ_h, which ends "
+            f"at its last vertex with d ≥ d_c, while the fracture reaches to where d falls to "
+            f"d_c beyond it: a dry tip zone of up to h plus part of the band's cap. In the "
+            f"{tough['name']} run's final state, l = {t['half_length_m']:.4f} m and Γ_h "
+            f"reaches {t['gamma_extent_m']:.4f} m; the stress intensity of p(0) acting on Γ_h "
+            f"only, p sqrt(π l) (2/π) arcsin(l_Γ/l), is {t['K_dry_tip'] / 1e6:.3f} MPa m^0.5 "
+            f"against K_eff = {k_eff / 1e6:.3f} (with the pressure up to the tip: "
+            f"{t['K_wet_tip'] / 1e6:.3f}). The crack grows at about the phase-field toughness, but "
+            "the pressure that drives it must be higher than the reference's, whose fluid "
+            "reaches the tip; the viscous 500 cP run has a fluid lag of its own and is "
+            "little affected. The remedy (next): Γ_h's tip moved with the damage to the d_c "
+            "point at every staggered iteration, not only when a vertex is added.\n")
+    out.append(
+        "Not yet verified here: the M vertex (K_m ≤ 0.5: its net pressure near the well exceeds "
+        "the AT1 strength unless l/ℓ ≳ 100), the power-law and Carter leak-off cases.\n")
+    out.append(measured(res))
+    return "\n".join(out)
+
+
+def performance_section(res) -> str:
+    out = ["## KGD demo: run time and cost split\n"]
+    if res is None:
+        return "\n".join(out) + missing(NAME)
+    rows = []
+    for r in [res["runs"][0]] + ([res["parallel"]] if res.get("parallel") else []):
+        c = r["columns"]
+        split = r.get("split_s") or {}
+        newton = split.get("mechanics_solve_s", 0.0)
+        assembly = (split.get("fracture_residual_assembly_s", 0.0)
+                    + split.get("fracture_jacobian_assembly_s", 0.0))
+        operators = split.get("fracture_operators_s", 0.0)
+        rest = r["wall_s"] - newton - split.get("damage_solve_s", 0.0) \
+            - split.get("fracture_extraction_s", 0.0)
+        share = lambda x: f"{x:.0f} s ({x / r['wall_s']:.0%})"  # noqa: E731
+        rows.append([f"{r['ranks']}", f"{r['dofs']}", f"{r['wall_s']:.0f}", str(r["steps"]),
+                     str(int(sum(c["newton_iterations"]))),
+                     str(int(sum(c["staggered_iterations"]))),
+                     share(assembly), share(operators),
+                     share(max(newton - assembly - operators, 0.0)),
+                     share(split.get("damage_solve_s", 0.0)),
+                     share(split.get("fracture_extraction_s", 0.0)), share(max(rest, 0.0))])
+    out.append(
+        f"`{res['case']}` ({res['runs'][0]['name']}), MUMPS LU (`solver.fracture_linear = "
+        "\"mumps\"`, the default). The (u, p_m, p_f) Newton's time is split into the residual "
+        "and Jacobian assembly, the aperture operator and load built for each solve, and the "
+        "rest (the LU factorisations and solves, and SNES); the damage minimisations and "
+        "the extraction and rebuild of Γ_h are outside it; the remainder is output, "
+        "records and set-up (rank 0's clocks).\n")
+    out.append(table(["ranks", "dofs", "wall [s]", "steps", "Newton its", "staggered its",
+                      "assembly", "aperture operator", "linear solve + rest of Newton",
+                      "damage", "extraction", "other"], rows) + "\n")
+    out.append(measured(res))
+    return "\n".join(out)
