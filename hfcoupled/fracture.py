@@ -65,7 +65,6 @@ which the damaged band's Newton iterations stall.)
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -146,17 +145,19 @@ def _facet_dof_pairs(space: fem.FunctionSpace, owned_only: bool) -> np.ndarray:
     return vertex_dofs(space)[facet_vertices]
 
 
-_PATCH_FORMS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
 def patch_mean(damage: fem.Function) -> np.ndarray:
     """d̃_i = ∫ φ_i d dx / ∫ φ_i dx (P1, owned and ghost dofs): the mean of d over the
-    patch of each vertex, independent of the partition."""
-    if damage not in _PATCH_FORMS:
+    patch of each vertex, independent of the partition. The compiled forms are kept on the
+    function itself, so that they live and die with it (a module-level cache keyed by the
+    function kept every run's mesh, and its MPI communicators, alive: the 2-rank suite then
+    aborted in a later test's mesh creation)."""
+    forms = getattr(damage, "_patch_mean_forms", None)
+    if forms is None:
         test = ufl.TestFunction(damage.function_space)
-        _PATCH_FORMS[damage] = (fem.form(test * damage * ufl.dx), fem.form(test * ufl.dx))
+        forms = (fem.form(test * damage * ufl.dx), fem.form(test * ufl.dx))
+        damage._patch_mean_forms = forms
     values = []
-    for form in _PATCH_FORMS[damage]:
+    for form in forms:
         vector = fem.assemble_vector(form)
         vector.scatter_reverse(la.InsertMode.add)
         vector.scatter_forward()
