@@ -26,6 +26,8 @@ converge, if slowly.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 import ufl
 from mpi4py import MPI
@@ -670,7 +672,12 @@ class HydraulicFracture(Poroelasticity):
                            "snes_stol": 1e-12, "snes_max_it": self.newton_max_iterations,
                            **chosen}.items():
             opts[f"{SNES_PREFIX}{key}"] = value
-        snes.setFunction(self._snes_residual, self._F)
+        # the callbacks reach the problem through a weak reference: PETSc's own reference
+        # to a bound method is invisible to Python's garbage collector, and the cycle
+        # problem → SNES → callback → problem kept every run's problem, its meshes and their
+        # MPI communicators alive (the 2-rank suite aborted in a late test's mesh creation)
+        problem = weakref.ref(self)
+        snes.setFunction(lambda *args: problem()._snes_residual(*args), self._F)
         snes.setFromOptions()
         if iterative:
             self._setup_fieldsplit_is(snes.getKSP().getPC())
@@ -715,7 +722,8 @@ class HydraulicFracture(Poroelasticity):
         pc = ksp.getPC()
         pc.setUp()
         u_pc = pc.getFieldSplitSubKSP()[0].getPC()
-        self._band_amg = BandedAMG(self._band_rows)
+        problem = weakref.ref(self)  # as in _create_snes: the PC holds its context
+        self._band_amg = BandedAMG(lambda: problem()._band_rows())
         u_pc.setType(PETSc.PC.Type.PYTHON)
         u_pc.setPythonContext(self._band_amg)
 
@@ -855,7 +863,9 @@ class HydraulicFracture(Poroelasticity):
             self._unpack(self._X)
             self._assemble_jacobian(drained)
             self._J = self._assemble_monolithic()
-            self._snes.setJacobian(self._snes_jacobian, self._J, self._J)
+            problem = weakref.ref(self)  # as in _create_snes
+            self._snes.setJacobian(lambda *args: problem()._snes_jacobian(*args), self._J,
+                                   self._J)
         start = self._X.copy()
         its = linear = 0
         for line_search in LINE_SEARCHES:
