@@ -292,11 +292,12 @@ def smoothed_points(network: Network, width: float) -> np.ndarray:
         reach = np.minimum(reach, to_special)
     out = points.copy()
     moved = np.flatnonzero(reach > 0)
-    distances = dijkstra(graph, indices=moved, limit=limit)
-    for row, i in enumerate(moved):
-        window = np.flatnonzero(distances[row] <= reach[i] * (1 + 1e-9))
-        weights = np.exp(-0.5 * (distances[row, window] / width) ** 2)
-        out[i] = weights @ points[window] / weights.sum()
+    for chunk in np.array_split(moved, max(1, len(moved) // 256)):  # rows of n distances
+        distances = dijkstra(graph, indices=chunk, limit=limit)
+        for row, i in enumerate(chunk):
+            window = np.flatnonzero(distances[row] <= reach[i] * (1 + 1e-9))
+            weights = np.exp(-0.5 * (distances[row, window] / width) ** 2)
+            out[i] = weights @ points[window] / weights.sum()
     return out
 
 
