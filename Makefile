@@ -61,7 +61,7 @@ $(STAMP): pyproject.toml Makefile
 
 demo: env
 	OMP_NUM_THREADS=1 $(VENV)/bin/hfcoupled run demos/kgd.toml -o out/kgd --overwrite
-	@echo "demo: results and plots in out/kgd (summary.json, timeseries.csv, kgd.png, damage.png, fields/ and fracture.pvd for ParaView)"
+	@echo "demo: results and plots in out/kgd (summary.json, timeseries.csv, kgd.png, fields/ and fracture.pvd for ParaView)"
 
 # Each rank runs pytest; a failure on any rank fails mpiexec (conftest.py makes every failure
 # collective so no rank waits for another in a collective). The timeout ends a hung run.
