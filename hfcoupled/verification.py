@@ -33,6 +33,16 @@ from .config import Case, CaseError
 from .metrics import PointSampler, gather_p1, line_points
 
 
+def mesh_energy_factor(case: Case) -> float:
+    """G_c,eff/G_c = 1 + h/(c_w ℓ): the phase-field crack's fracture energy on a mesh of size
+    h (the damage mesh size; Bourdin, Francfort & Marigo 2008, §8.1.1)."""
+    from .config import damage_mesh_size
+    from .damage import NORMALISATION
+
+    return 1 + damage_mesh_size(case) / (NORMALISATION[case["damage.functional"]]
+                                         * case["damage.length_scale"])
+
+
 def material(case: Case) -> analytical.BiotMaterial:
     r = case.rock
     return analytical.BiotMaterial(
@@ -286,7 +296,7 @@ class GriffithVerification(Verification):
     tolerance = 0.05  # the issue's 5 %
 
     def __init__(self, case: Case, problem, field):
-        from .damage import NORMALISATION, plane_strain_modulus
+        from .damage import plane_strain_modulus
         from .config import damage_mesh_size, griffith_crack
 
         self.case, self.problem, self.field = case, problem, field
@@ -296,7 +306,7 @@ class GriffithVerification(Verification):
         E = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
         gc, ell = case["rock.critical_energy_release_rate"], case["damage.length_scale"]
         self.h, self.ell = damage_mesh_size(case), ell
-        self.effective_gc = gc * (1 + self.h / (NORMALISATION[case["damage.functional"]] * ell))
+        self.effective_gc = gc * mesh_energy_factor(case)
         self.width_factor = analytical.centre_crack_width_factor(a, self.crack.plate_width)
         self.plain = analytical.griffith_critical_stress(E, gc, a)
         self.critical = analytical.griffith_critical_stress(E, self.effective_gc, a,
@@ -477,7 +487,7 @@ class KGDVerification(Verification):
 
     def __init__(self, case: Case, problem):
         from .config import damage_mesh_size, kgd_mirrored
-        from .damage import NORMALISATION, plane_strain_modulus
+        from .damage import plane_strain_modulus
 
         self.case, self.problem = case, problem
 
@@ -485,9 +495,8 @@ class KGDVerification(Verification):
         self.wings = 1 if kgd_mirrored(case) else 2  # wings in the domain
         self.rate = float(well["rate"]) * 2 / self.wings  # Q0, both wings
         e_prime = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
-        self.mesh_size, ell = damage_mesh_size(case), case["damage.length_scale"]
-        self.toughness_factor = math.sqrt(
-            1 + self.mesh_size / (NORMALISATION[case["damage.functional"]] * ell))
+        self.mesh_size = damage_mesh_size(case)
+        self.toughness_factor = math.sqrt(mesh_energy_factor(case))
         nominal = analytical.scaled_toughness(case["rock.fracture_toughness"])
         toughness = nominal * self.toughness_factor
         self.closure = case["insitu.s_hmin"]  # isotropic (config checks): σ_n on the crack
