@@ -194,27 +194,20 @@ def _crack_seeds(cracks, well_positions) -> list[tuple[float, float]]:
     and two sources on one chain make a false tip between them, where the distance from the
     nearer source peaks.)"""
     points = np.asarray(well_positions, float).reshape(-1, 2)
-    ends = [np.asarray(crack, float) for crack in cracks]
-    chain = list(range(len(ends)))  # union-find of cracks sharing an end point
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
 
-    def root(i):
-        while chain[i] != i:
-            i = chain[i]
-        return i
-
-    for i in range(len(ends)):
-        for j in range(i):
-            if np.min(np.linalg.norm(ends[i][:, None] - ends[j][None], axis=2)) < 1e-9:
-                chain[root(i)] = root(j)
-    with_well = {root(i) for i, (a, b) in enumerate(cracks) if len(points) and
+    ends = np.asarray(cracks, float).reshape(-1, 2, 2)  # (crack, end, xy)
+    touching = np.linalg.norm(ends[:, None, :, None] - ends[None, :, None, :], axis=-1)
+    joined = csr_matrix(touching.reshape(len(ends), len(ends), 4).min(axis=2) < 1e-9)
+    _, chain = connected_components(joined, directed=False)
+    with_well = {chain[i] for i, (a, b) in enumerate(cracks) if len(points) and
                  natural_fractures.distance_to_segments(points, [(a, b)]).min() <= 1e-9}
-    seeds, seen = [], set()
-    for i, (a, b) in enumerate(cracks):
-        r = root(i)
-        if r not in with_well and r not in seen:
-            seen.add(r)
-            seeds.append(tuple((np.add(a, b) / 2).tolist()))
-    return seeds
+    first = {}  # each chain without a well: its first crack
+    for i, c in enumerate(chain):
+        if c not in with_well:
+            first.setdefault(c, i)
+    return [tuple((np.add(*cracks[i]) / 2).tolist()) for i in sorted(first.values())]
 
 
 def fluid(case: config.Case) -> Fluid:
