@@ -33,7 +33,7 @@ import ufl
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from dolfinx import fem
+from dolfinx import fem, geometry
 from dolfinx.fem import petsc as fem_petsc
 
 from . import fracture
@@ -56,6 +56,10 @@ FRACTURE_RTOL = 1e-6
 #: the critical-point search all stalled for 50), then backtracking (slow where the cubic law
 #: makes the first full step overshoot, but it decreases ‖R‖ every iteration)
 LINE_SEARCHES = ("basic", "l2", "bt")
+#: how far (a fraction of ℓ = tip_radius/2) Γ_h's tips must have moved with the damage for
+#: Γ_h to be remeasured and the step solved again (fracture.tip_points): d moves by about
+#: this much at the tip, |∇d| ~ 1/ℓ there, when the damage iterates change by it
+TIP_MOVE = 0.01
 #: PETSc options prefix of the (u, p_m, p_f) SNES
 SNES_PREFIX = "hydraulic_"
 #: ``solver.fracture_linear = "mumps"``: one LU factorisation per Newton iteration
@@ -424,11 +428,14 @@ class HydraulicFracture(Poroelasticity):
         self.rebuilds = 0
         self._snes = self._load = self._X = self._F = self._J = None
         self._band_amg = self._damage_at_u = self._damage_at_u_expression = None
+        self._bulk_tree = None  # the bulk mesh's bounding-box tree (fracture.tip_points)
+        self._smoothed = None   # (network, its smoothed points): fracture.smoothed_points
 
     # ------------------------------------------------------------------ Γ_h
     def update_fracture(self, reroute: bool = False) -> bool:
         """Extract Γ_h from the damage; rebuild it (carrying p_f, the vertex volumes and the
-        arrival times over) if its edges changed. Returns True if it was rebuilt.
+        arrival times over) if its edges changed, else move its tips on to the damage's d_c
+        points (:meth:`_move_tips`). Returns True if Γ_h was rebuilt or moved.
 
         Within a step Γ_h only grows (``fracture.ridge_network`` with the current Γ_h as
         ``previous``), so that the staggered iterations cannot flip it back and forth. With
@@ -441,14 +448,14 @@ class HydraulicFracture(Poroelasticity):
         network = fracture.ridge_network(self.damage, sources, self.ridge_threshold,
                                          self.tip_radius, self.tip_radius, previous)
         if self.gamma is not None and network.same_edges(self.gamma.network):
-            return False
+            return self._move_tips()
         if len(network.edges) == 0:
             raise RuntimeError("no fracture: the damage has no ridge with d >= "
                                f"{self.ridge_threshold} within {self.tip_radius:g} m of a well "
                                "or an initial crack (give damage.initial_cracks through each "
                                "well)")
         gamma = fracture.LubricationMesh(network, self.damage.function_space, self.reach,
-                                         self.shares, self.smoothing)
+                                         self.shares, self._vertex_positions(network))
         missing = [w.position for w, dof in zip(self.wells, self._well_dofs(gamma)) if dof < 0]
         if missing:
             raise RuntimeError(f"wells at {missing} are not on the fracture (no damaged ridge "
@@ -484,6 +491,42 @@ class HydraulicFracture(Poroelasticity):
             flow.pressure.x.array[:] = self.initial_fracture_pressure - self.initial_pore_pressure
             flow.previous_pressure.x.array[:] = flow.pressure.x.array
         self._create_snes()
+        return True
+
+    def _vertex_positions(self, network: fracture.Network) -> np.ndarray:
+        """Where Γ_h's vertices go (m): the ridge smoothed along itself
+        (:func:`fracture.smoothed_points`, σ = ``smoothing``), its tips on at the damage's d_c
+        points within ℓ = ``tip_radius``/2 (:func:`fracture.tip_points`; the ridge's last
+        vertex is at most an edge, about h <= ℓ, short of it), so that the fluid reaches the
+        tip."""
+        if self._bulk_tree is None:
+            msh = self.domain.mesh
+            self._bulk_tree = geometry.bb_tree(msh, msh.topology.dim, padding=1e-10)
+        if self._smoothed is None or self._smoothed[0] is not network:  # once per network
+            self._smoothed = (network, fracture.smoothed_points(network, self.smoothing))
+        smoothed = self._smoothed[1]
+        return fracture.tip_points(network, smoothed, self.damage, self.ridge_threshold,
+                                   self.tip_radius / 2, self.smoothing or self.tip_radius / 2,
+                                   self._bulk_tree)
+
+    def _move_tips(self) -> bool:
+        """Move Γ_h's tips with the converged damage (same edges): if one moved by more than
+        :data:`TIP_MOVE` ℓ, remeasure Γ_h and rebuild the operators, and the staggered
+        iterations go on. The vertex volumes of the last step stay (the fluid's balance is
+        unchanged). Returns True if they moved.
+
+        Not at every staggered iteration: moved with each damage iterate, the tips kept the
+        iterations from converging in some growing steps (KGD at h = ℓ: 200 iterations with
+        max |Δd| stuck at 3e-2, three cut-backs in a row)."""
+        positions = self._vertex_positions(self.gamma.network)
+        moved = np.abs(positions - self.gamma.positions).max(initial=0.0)
+        if moved <= TIP_MOVE * self.tip_radius / 2:
+            return False
+        self.gamma.move_vertices(positions)
+        self._build_operators()
+        if self._J is not None:  # the shares P, so the Jacobian's sparsity, changed
+            self._J.destroy()
+            self._J = None
         return True
 
     def broken_segments(self) -> list[tuple[tuple[float, float], tuple[float, float]]]:
@@ -926,15 +969,20 @@ class HydraulicFracture(Poroelasticity):
 
     def snapshot(self):
         flow = self.flow
-        return (super().snapshot(), self.gamma, flow, flow.pressure.x.array.copy(),
+        return (super().snapshot(), self.gamma, self.gamma.positions.copy(), flow,
+                flow.pressure.x.array.copy(),
                 flow.previous_pressure.x.array.copy(), flow.previous_volume.copy(),
                 flow.arrival.copy(), self.rebuilds)
 
     def restore(self, snapshot) -> None:
-        base, gamma, flow, pressure, previous, volume, arrival, self.rebuilds = snapshot
+        base, gamma, positions, flow, pressure, previous, volume, arrival, self.rebuilds = \
+            snapshot
         super().restore(base)
-        if gamma is not self.gamma:  # Γ_h was rebuilt within the failed step
+        moved = not np.array_equal(positions, gamma.positions)
+        if gamma is not self.gamma or moved:  # Γ_h was rebuilt or moved within the failed step
             self.gamma, self.flow = gamma, flow
+            if moved:
+                gamma.move_vertices(positions)
             self._build_operators()
             self._create_snes()
         flow.pressure.x.array[:] = pressure

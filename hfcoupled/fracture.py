@@ -19,7 +19,10 @@ union. The damaged set is small; it is gathered on rank 0 (scipy.sparse.csgraph)
 edges (pairs of global damage-dof numbers, one per mesh vertex) are broadcast.
 
 Γ_h is then a codimension-1 submesh of those facets (``dolfinx.mesh.create_submesh``) with a P1
-space for the fracture pressure.
+space for the fracture pressure. Its vertices are then moved (the topology stays): smoothed
+along the graph (:func:`smoothed_points`), and each tip on along the crack to the point where
+d falls to d_c (:func:`tip_points`), so that the fluid fills the fracture to its tip: the last
+vertex with d ≥ d_c lies up to an edge short of it.
 
 Aperture (DESIGN.md §6)
 -----------------------
@@ -78,6 +81,8 @@ from scipy.spatial import cKDTree
 from dolfinx import fem, la
 from dolfinx import mesh as dmesh
 from dolfinx.fem import petsc as fem_petsc
+
+from .metrics import PointSampler
 
 #: ε in the edge weights (1 − d̃ + ε) × length: how much a shorter path is preferred over one
 #: through higher damage
@@ -301,18 +306,79 @@ def smoothed_points(network: Network, width: float) -> np.ndarray:
     return out
 
 
+def tip_points(network: Network, points: np.ndarray, damage: fem.Function, threshold: float,
+               extent: float, width: float, tree=None) -> np.ndarray:
+    """``points`` (the vertices of ``network``, m) with each tip moved on along the crack to
+    where d falls to ``threshold`` d_c: the d_c point on the ray from the tip in the direction
+    of the crack's last stretch (from the point ``width`` m back along it, or the nearest
+    junction), within ``extent`` (m; farther only where d stays above d_c over all of it,
+    then to ``extent``; a ray that leaves the mesh stops at its last sample inside).
+
+    A tip is a vertex with one edge that is not a source (a well at a crack's end stays).
+    The ridge vertices with d ≥ d_c end up to an edge (h) short of the d_c point: the fluid,
+    which fills Γ_h only, then left a dry zone of up to h at the tip, and the crack needed a
+    higher pressure to grow (a toughness-dominated KGD run: p(0) 55 % above the reference,
+    K from the pressure on Γ_h alone 2.08 against K_eff 1.99 MPa m^0.5). ``tree``: the bulk
+    mesh's bounding-box tree, if at hand. Collective; the same result on every rank.
+    """
+    out = points.copy()
+    n = len(points)
+    if n == 0 or extent <= 0:
+        return out
+    edges = network.edges
+    degree = np.bincount(edges.ravel(), minlength=n)
+    tips = np.setdiff1d(np.flatnonzero(degree == 1), network.sources[network.sources >= 0])
+    if len(tips) == 0:
+        return out
+    neighbours = [[] for _ in range(n)]
+    for a, b in edges.tolist():
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    directions = np.zeros((len(tips), 2))
+    for k, tip in enumerate(tips):
+        previous, current, walked = tip, neighbours[tip][0], 0.0
+        while True:
+            walked += np.linalg.norm(points[current] - points[previous])
+            if walked >= width or degree[current] != 2:
+                break
+            previous, current = current, next(v for v in neighbours[current] if v != previous)
+        step = points[tip] - points[current]
+        directions[k] = step / np.linalg.norm(step)
+    samples = 32
+    s = extent * np.arange(samples + 1) / samples
+    rays = points[tips][:, None, :] + s[None, :, None] * directions[:, None, :]
+    values = PointSampler(damage.function_space.mesh, rays.reshape(-1, 2), outside=True,
+                          tree=tree)(damage).reshape(len(tips), samples + 1)
+    for k, tip in enumerate(tips):
+        along = extent
+        for j in range(1, samples + 1):
+            if np.isnan(values[k, j]):
+                along = s[j - 1]
+                break
+            if values[k, j] < threshold:
+                before = values[k, j - 1]
+                fraction = 0.0 if np.isnan(before) or before <= values[k, j] else \
+                    np.clip((before - threshold) / (before - values[k, j]), 0.0, 1.0)
+                along = s[j - 1] + fraction * (s[j] - s[j - 1])
+                break
+        out[tip] = points[tip] + along * directions[k]
+    return out
+
+
 class LubricationMesh:
     """Γ_h of a :class:`Network`: the submesh, its P1 space and the aperture operator.
 
     ``damage_space`` is the P1 damage space (its global dof numbers name the vertices);
     ``reach`` (m): the half-length R of the normal lines of the aperture, and the distance
     from Γ_h within which the bulk feels its pressure; ``shares``: the bulk P1 space of that
-    pressure (:meth:`extension`); ``smoothing`` (m): σ of :func:`smoothed_points`, to which
-    the submesh's vertices are moved (0: they stay on the ridge's mesh vertices).
+    pressure (:meth:`extension`); ``positions`` (m; one per network vertex): where the
+    submesh's vertices are put (:func:`smoothed_points`, :func:`tip_points`; None: on the
+    ridge's mesh vertices). The lengths of the flow, the lumped masses and the aperture's
+    shares all follow them; the topology (which facets, which parent vertices) does not.
     """
 
     def __init__(self, network: Network, damage_space: fem.FunctionSpace, reach: float,
-                 shares: fem.FunctionSpace, smoothing: float = 0.0):
+                 shares: fem.FunctionSpace, positions: np.ndarray | None = None):
         self.network = network
         self.damage_space = damage_space
         msh = damage_space.mesh
@@ -328,7 +394,10 @@ class LubricationMesh:
         facets = np.flatnonzero(np.isin(pairs[:, 0] * size + pairs[:, 1],
                                         wanted[:, 0] * size + wanted[:, 1])).astype(np.int32)
         self.mesh, self.cell_map, self.vertex_map, _ = dmesh.create_submesh(msh, fdim, facets)
-        self._smooth_geometry(smoothing)
+        # the network vertex of each geometry node (they sit on the ridge's mesh vertices)
+        self._node_vertex = (cKDTree(network.points).query(self.mesh.geometry.x[:, :2])[1]
+                             if len(network.points) else np.zeros(0, dtype=np.int64))
+        self.positions = network.points.copy()
         self.space = fem.functionspace(self.mesh, ("Lagrange", 1))
         sub_imap = self.space.dofmap.index_map
         self.num_owned = sub_imap.size_local
@@ -345,37 +414,41 @@ class LubricationMesh:
         self.parent_dofs_local = np.empty(n_dofs, dtype=np.int64)
         self.parent_dofs_local[sub_vertex_dofs] = parent_dofs
         self.parent_ids = local_to_global[self.parent_dofs_local]
-        self.points = self.space.tabulate_dof_coordinates()[:, :2]
 
-        # Every owned Γ dof on every rank: (global Γ dof, parent id, point)
+        # Every owned Γ dof on every rank: (global Γ dof, parent id)
         mine = (np.arange(self.num_owned) + self.global_offset,
-                self.parent_ids[: self.num_owned], self.points[: self.num_owned])
+                self.parent_ids[: self.num_owned])
         everyone = self.comm.allgather(mine)
         self.all_dofs = np.concatenate([e[0] for e in everyone]).astype(np.int64)
         self.all_dofs_sorted = np.sort(self.all_dofs)
         self.all_parent_ids = np.concatenate([e[1] for e in everyone]).astype(np.int64)
-        self.all_points = np.concatenate([e[2] for e in everyone]).reshape(-1, 2)
-
-        test = ufl.TestFunction(self.space)
-        lumped = fem_petsc.assemble_vector(fem.form(test * ufl.dx(domain=self.mesh)))
-        lumped.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        self.lumped_mass = lumped   # L_i (m)
-        self._length = global_sum(self.comm, lumped.array_r[: self.num_owned])
         self.shares = shares
         self.reach = reach
         self.edges = self._gathered_edges()
-        self.attribution = self._attribution(reach)
         self.source_dofs = self._source_dofs()
+        self._lumped_form = fem.form(ufl.TestFunction(self.space) * ufl.dx(domain=self.mesh))
+        self.lumped_mass = self.attribution = None
+        self.move_vertices(self.positions if positions is None else positions)
 
-    def _smooth_geometry(self, width: float) -> None:
-        """Move Γ_h's vertices to :func:`smoothed_points` (σ = ``width``, m; 0: none): the
-        lengths of the flow, the lumped masses and the aperture's shares all follow the
-        smoothed line, the topology (which facets, which parent vertices) stays."""
-        if width <= 0 or len(self.network.points) == 0:
-            return
-        x = self.mesh.geometry.x
-        _, nearest = cKDTree(self.network.points).query(x[:, :2])
-        x[:, :2] = smoothed_points(self.network, width)[nearest]
+    def move_vertices(self, positions: np.ndarray) -> None:
+        """Put Γ_h's vertices at ``positions`` (m, one per network vertex, the same on every
+        rank) and remeasure what depends on where they are: ``points``, ``all_points``, the
+        lumped masses L_i, the length and the aperture's shares P (the aperture operator
+        built from the old ones is then stale)."""
+        self.positions = np.asarray(positions, dtype=float).copy()
+        if len(self._node_vertex):
+            self.mesh.geometry.x[:, :2] = self.positions[self._node_vertex]
+        self.points = self.space.tabulate_dof_coordinates()[:, :2]
+        everyone = self.comm.allgather(self.points[: self.num_owned])
+        self.all_points = np.concatenate(everyone).reshape(-1, 2)
+        for old in (self.lumped_mass, self.attribution):
+            if old is not None:
+                old.destroy()
+        lumped = fem_petsc.assemble_vector(self._lumped_form)
+        lumped.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        self.lumped_mass = lumped   # L_i (m)
+        self._length = global_sum(self.comm, lumped.array_r[: self.num_owned])
+        self.attribution = self._attribution(self.reach)
 
     @property
     def length(self) -> float:

@@ -134,7 +134,11 @@ class ReynoldsFlow:
         self.flux_aperture = fem.form(ufl.derivative(flux, self.aperture, trial))
         self._flux_vector = fem_petsc.create_vector(space)
         self._stabilizing_vector = fem_petsc.create_vector(space)
-        self.lumped = gamma.lumped_mass.array_r[: gamma.num_owned].copy()
+
+    @property
+    def lumped(self) -> np.ndarray:
+        """L_i (m) at the owned vertices, of Γ_h's current geometry."""
+        return self.gamma.lumped_mass.array_r[: self.gamma.num_owned]
 
     def mobility(self):
         """k (m^{2+1/n}/(Pa^{1/n} s)... = m³/(Pa s) for n = 1)."""

@@ -14,17 +14,20 @@ class PointSampler:
 
     Each point is evaluated in an owned cell containing it; values found on several ranks
     (points on partition boundaries) are averaged, so the result does not depend on the
-    partition beyond round-off.
+    partition beyond round-off. A point outside the mesh is an error, or with
+    ``outside=True`` reads NaN. ``tree``: the mesh's bounding-box tree of its cells, if one is
+    at hand (it is built otherwise).
     """
 
-    def __init__(self, mesh, points: np.ndarray):
+    def __init__(self, mesh, points: np.ndarray, outside: bool = False, tree=None):
         points = np.asarray(points, dtype=np.float64)
         self.points = np.zeros((points.shape[0], 3))
         self.points[:, : points.shape[1]] = points
         self.comm = mesh.comm
         tdim = mesh.topology.dim
         owned_cells = mesh.topology.index_map(tdim).size_local
-        tree = geometry.bb_tree(mesh, tdim, padding=1e-10)
+        if tree is None:
+            tree = geometry.bb_tree(mesh, tdim, padding=1e-10)
         candidates = geometry.compute_collisions_points(tree, self.points)
         colliding = geometry.compute_colliding_cells(mesh, candidates, self.points)
         self._local, self._cells = [], []
@@ -38,7 +41,7 @@ class PointSampler:
         found = np.zeros(self.points.shape[0])
         found[self._local] = 1.0
         self._count = self.comm.allreduce(found, op=MPI.SUM)
-        if np.any(self._count == 0):
+        if np.any(self._count == 0) and not outside:
             missing = self.points[self._count == 0][0, :2]
             raise ValueError(f"point ({missing[0]:g}, {missing[1]:g}) m lies outside the mesh")
 
@@ -49,7 +52,9 @@ class PointSampler:
         if self._local.size:
             values[self._local] = function.eval(self.points[self._local], self._cells).reshape(
                 -1, size)
-        values = self.comm.allreduce(values, op=MPI.SUM) / self._count[:, None]
+        values = self.comm.allreduce(values, op=MPI.SUM)
+        with np.errstate(invalid="ignore"):
+            values = values / self._count[:, None]  # 0/0: NaN outside the mesh
         return values[:, 0] if size == 1 else values
 
 

@@ -14,6 +14,7 @@ from scipy.spatial import cKDTree
 from dolfinx import fem
 
 from hfcoupled import damage, fracture, meshing
+from hfcoupled.metrics import PointSampler
 
 ELL, H = 0.02, 0.01   # m: ℓ and h in the band
 THRESHOLD = 0.8       # d_c
@@ -228,3 +229,25 @@ def test_smoothing_keeps_a_straight_line_and_evens_out_a_step():
     smooth = fracture.smoothed_points(chain(points, edges), sigma)
     assert np.array_equal(smooth[0], points[0])
     assert np.allclose(smooth, points, rtol=0, atol=1e-15)   # straight arms: unchanged
+
+
+def test_tips_move_on_to_where_the_damage_falls_to_the_threshold(comm):
+    """fracture.tip_points: Γ_h's vertices have d >= d_c, so its tip vertex lies up to an edge
+    short of the d_c point of the band's cap (here OVERSHOOT beyond the drawn end, between
+    two mesh vertices). The tip moves on along the line to where the P1 damage is d_c; a well
+    at the crack's other end stays, and so does every other vertex (the same on 1 and 2
+    ranks: the network is the same on every rank)."""
+    start, end = (0.4, 0.5), (0.6, 0.5)
+    field, network = extract(comm, [(start, end)], [start])
+    well = network.sources[0]
+    assert np.linalg.norm(network.points[well] - start) < 1e-9   # the well at the crack's end
+    degree = degrees(network)
+    tip = next(i for i in np.flatnonzero(degree == 1) if i != well)
+    assert network.points[tip, 0] < end[0] + OVERSHOOT          # short of the d_c point
+    moved = fracture.tip_points(network, network.points, field.d, THRESHOLD, 2 * ELL, ELL)
+    others = np.arange(len(moved)) != tip
+    assert np.array_equal(moved[others], network.points[others])
+    assert abs(moved[tip, 1] - 0.5) < 1e-12                     # on along the crack's line
+    assert network.points[tip, 0] < moved[tip, 0] < end[0] + OVERSHOOT + H
+    value = PointSampler(field.space.mesh, moved[tip][None, :])(field.d)[0]
+    assert abs(value - THRESHOLD) < 1e-9
