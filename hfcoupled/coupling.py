@@ -978,13 +978,14 @@ class HydraulicFracture(Poroelasticity):
         base, gamma, positions, flow, pressure, previous, volume, arrival, self.rebuilds = \
             snapshot
         super().restore(base)
-        moved = not np.array_equal(positions, gamma.positions)
-        if gamma is not self.gamma or moved:  # Γ_h was rebuilt or moved within the failed step
-            self.gamma, self.flow = gamma, flow
-            if moved:
-                gamma.move_vertices(positions)
-            self._build_operators()
-            self._create_snes()
+        if not np.array_equal(positions, gamma.positions):  # Γ_h moved in the failed step
+            gamma.move_vertices(positions)
+        self.gamma, self.flow = gamma, flow  # (it may have been rebuilt)
+        self._build_operators()
+        # a new SNES and new vectors: an exception raised in a callback of the failed solve
+        # leaves PETSc's read lock on the iterate's vector (seen after a Carter step failed:
+        # "Vec locked for read-only access" in every cut-back that followed)
+        self._create_snes()
         flow.pressure.x.array[:] = pressure
         flow.previous_pressure.x.array[:] = previous
         flow.previous_volume[:] = volume
