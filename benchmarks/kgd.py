@@ -46,10 +46,11 @@ def spec(label: str, viscosity: float, end: float, timers: bool = False) -> dict
 
 
 def dry_tip_toughness(out: dict) -> dict:
-    """The stress intensity of the final state if the net pressure p(0) acted on Γ_h only:
-    K = p sqrt(π l) (2/π) arcsin(l_Γ/l) (a crack of half-length l loaded over |x| < l_Γ;
-    Tada, Paris & Irwin), l the fracture's half-length, l_Γ Γ_h's extent from the well. For
-    a toughness-dominated crack (p uniform) it is the toughness the crack grows at."""
+    """The stress intensity of the final state with the net pressure p(0) on the whole crack,
+    K = p sqrt(π l), and on Γ_h only, p sqrt(π l) (2/π) arcsin(l_Γ/l) (a crack of half-length
+    l loaded over |x| < l_Γ; Tada, Paris & Irwin), l the fracture's half-length, l_Γ Γ_h's
+    extent from the well (its tips follow the damage to d_c, so l_Γ ≈ l). For a
+    toughness-dominated crack (p uniform) it is the toughness the crack grows at."""
     v = out["summary"]["verification"]
     extent = max(x for x, _ in out["fracture"]["vertices"])  # the well at x = 0 (one wing)
     length, pressure = v["final"]["half_length"], v["final"]["inlet_net_pressure"]

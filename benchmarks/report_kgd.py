@@ -79,18 +79,23 @@ def validation_section(res) -> str:
         t = tough["tip"]
         k_eff = 1.70e6 * tough["toughness_factor"]
         out.append(
-            f"**The toughness-dominated runs fail, and why.** The fluid fills Γ_h, which ends "
-            f"at its last vertex with d ≥ d_c, while the fracture reaches to where d falls to "
-            f"d_c beyond it: a dry tip zone of up to h plus part of the band's cap. In the "
+            f"**The toughness-dominated runs fail, and why.** The fluid now fills the fracture "
+            f"to its tip: Γ_h's tips follow the damage to where d falls to d_c "
+            f"(`fracture.tip_points`; before, Γ_h ended at its last vertex with d ≥ d_c, up "
+            f"to an edge short of it, and the fluid left a dry zone there). In the "
             f"{tough['name']} run's final state, l = {t['half_length_m']:.4f} m and Γ_h "
-            f"reaches {t['gamma_extent_m']:.4f} m; the stress intensity of p(0) acting on Γ_h "
-            f"only, p sqrt(π l) (2/π) arcsin(l_Γ/l), is {t['K_dry_tip'] / 1e6:.3f} MPa m^0.5 "
-            f"against K_eff = {k_eff / 1e6:.3f} (with the pressure up to the tip: "
-            f"{t['K_wet_tip'] / 1e6:.3f}). The crack grows at about the phase-field toughness, but "
-            "the pressure that drives it must be higher than the reference's, whose fluid "
-            "reaches the tip; the viscous 500 cP run has a fluid lag of its own and is "
-            "little affected. The remedy (next): Γ_h's tip moved with the damage to the d_c "
-            "point at every staggered iteration, not only when a vertex is added.\n")
+            f"reaches {t['gamma_extent_m']:.4f} m; the stress intensity of the uniform net "
+            f"pressure p(0) on the crack, p sqrt(π l), is {t['K_wet_tip'] / 1e6:.3f} MPa m^0.5 "
+            f"against K_eff = {k_eff / 1e6:.3f}: the crack grows at a toughness about "
+            f"{t['K_wet_tip'] / k_eff - 1:.0%} above the phase-field's K_eff, so its pressure "
+            "is too high and it is too short. Measured by hand on the same case (not part of "
+            "this benchmark): without the broken core behind the tips "
+            "(`fracture.broken_core = 0`) that excess is about 16 %; the crack is only "
+            "l/ℓ ≈ 15 long, so the K_eff of a long crack may not apply yet: at ℓ = h = 2.5 mm "
+            "(l/ℓ ≈ 40) p(0) was 24 % above the reference at t = 19 s against 40 % at "
+            "ℓ = 1 cm (that run was not finished). The fluid at the tip took the 100 cP "
+            "case's l from 12.2 % to 8.6 % and the 0.06 cP case's from 20.7 % to 15.9 %; the "
+            "500 cP case's from 2.7 % to 4.6 %.\n")
     out.append(
         "Not yet verified here: the M vertex (K_m ≤ 0.5: its net pressure near the well exceeds "
         "the AT1 strength unless l/ℓ ≳ 100), the power-law and Carter leak-off cases.\n")
