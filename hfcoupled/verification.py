@@ -639,6 +639,7 @@ class KGDVerification(Verification):
         if self.problem.comm.rank != 0:
             return
         import matplotlib.pyplot as plt
+        from matplotlib import ticker
 
         t, te, length, opening, pressure = np.array(self.history).T
         sol = self.solution
@@ -662,6 +663,11 @@ class KGDVerification(Verification):
             ax.axvline(te[0] + 0.5 * (t[-1] - t[0]), color="0.6", lw=0.8, ls=":")
             if te[-1] > 3 * first:
                 ax.set_xscale("log")
+                # labels at 1, 2, 5 × 10^k: the default labels every minor tick of a short
+                # log axis, and "2×10¹3×10¹4×10¹" ran together
+                ax.xaxis.set_minor_locator(ticker.LogLocator(subs=(2.0, 5.0)))
+                ax.xaxis.set_major_formatter(ticker.FormatStrFormatter("%g"))
+                ax.xaxis.set_minor_formatter(ticker.FormatStrFormatter("%g"))
             ax.set_xlabel("t + V0/Q0 [s]")
             ax.set_ylabel(label)
             ax.legend(fontsize=8)
