@@ -311,8 +311,8 @@ def tip_points(network: Network, points: np.ndarray, damage: fem.Function, thres
     """``points`` (the vertices of ``network``, m) with each tip moved on along the crack to
     where d falls to ``threshold`` d_c: the d_c point on the ray from the tip in the direction
     of the crack's last stretch (from the point ``width`` m back along it, or the nearest
-    junction), within ``extent`` (m; farther only where d stays above d_c over all of it,
-    then to ``extent``; a ray that leaves the mesh stops at its last sample inside).
+    junction), at most ``extent`` (m) on: a tip whose ray stays above d_c over all of it
+    goes to ``extent``, one whose ray leaves the mesh to its last sample inside.
 
     A tip is a vertex with one edge that is not a source (a well at a crack's end stays).
     The ridge vertices with d ≥ d_c end up to an edge (h) short of the d_c point: the fluid,
