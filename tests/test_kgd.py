@@ -10,9 +10,9 @@ p(0) 5.4 %. The verification's own tolerances (issue #4's for the transition: l 
 10 %) must hold, and p(0) is held to 10 %.
 
 (Until Γ_h's tips followed the damage to its d_c points (fracture.tip_points), this test ran a
-mesh twice as coarse, h = ℓ = 2 cm over 80 s: with the fluid reaching the tip, l there is 6.5 %
+mesh twice as coarse, h = ℓ = 2 cm over 80 s: with the fluid reaching the tip, l there is 6.1 %
 long, outside the issue's 5 %. On this mesh the fluid at the tip took the 100 cP case from
-l 12.2 % to 7.8 % and the 0.06 cP case from 20.7 % to about 16 %: docs/validation.md.)
+l 12.2 % to 8.6 % and the 0.06 cP case from 20.7 % to 15.9 %: docs/validation.md.)
 """
 
 from pathlib import Path
