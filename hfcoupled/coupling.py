@@ -212,6 +212,16 @@ class BandedAMG:
         self._amg = self._band_solver = self._residual = self._correction = None
 
 
+def _weakly(method):
+    """``method`` (a bound method) called through a weak reference to its object
+    (``weakref.WeakMethod``), for the callbacks and contexts handed to PETSc: PETSc's own
+    reference to a bound method is invisible to Python's garbage collector, and the cycle
+    problem → SNES → callback → problem kept every run's problem, its meshes and their MPI
+    communicators alive (the 2-rank suite aborted in a late test's mesh creation)."""
+    reference = weakref.WeakMethod(method)
+    return lambda *args: reference()(*args)
+
+
 class CrackGrowthExceeded(RuntimeError):
     """The crack grew more in one step than allowed (the step is to be cut back)."""
 
@@ -715,12 +725,7 @@ class HydraulicFracture(Poroelasticity):
                            "snes_stol": 1e-12, "snes_max_it": self.newton_max_iterations,
                            **chosen}.items():
             opts[f"{SNES_PREFIX}{key}"] = value
-        # the callbacks reach the problem through a weak reference: PETSc's own reference
-        # to a bound method is invisible to Python's garbage collector, and the cycle
-        # problem → SNES → callback → problem kept every run's problem, its meshes and their
-        # MPI communicators alive (the 2-rank suite aborted in a late test's mesh creation)
-        problem = weakref.ref(self)
-        snes.setFunction(lambda *args: problem()._snes_residual(*args), self._F)
+        snes.setFunction(_weakly(self._snes_residual), self._F)
         snes.setFromOptions()
         if iterative:
             self._setup_fieldsplit_is(snes.getKSP().getPC())
@@ -765,8 +770,7 @@ class HydraulicFracture(Poroelasticity):
         pc = ksp.getPC()
         pc.setUp()
         u_pc = pc.getFieldSplitSubKSP()[0].getPC()
-        problem = weakref.ref(self)  # as in _create_snes: the PC holds its context
-        self._band_amg = BandedAMG(lambda: problem()._band_rows())
+        self._band_amg = BandedAMG(_weakly(self._band_rows))  # the PC holds its context
         u_pc.setType(PETSc.PC.Type.PYTHON)
         u_pc.setPythonContext(self._band_amg)
 
@@ -906,9 +910,7 @@ class HydraulicFracture(Poroelasticity):
             self._unpack(self._X)
             self._assemble_jacobian(drained)
             self._J = self._assemble_monolithic()
-            problem = weakref.ref(self)  # as in _create_snes
-            self._snes.setJacobian(lambda *args: problem()._snes_jacobian(*args), self._J,
-                                   self._J)
+            self._snes.setJacobian(_weakly(self._snes_jacobian), self._J, self._J)
         start = self._X.copy()
         its = linear = 0
         for line_search in LINE_SEARCHES:
