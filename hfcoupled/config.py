@@ -302,6 +302,14 @@ def _keys() -> list[Key]:
           derived=lambda c: "coupled" if c["fracture.flow"] == "lubrication" else "none"),
         K("leakoff.carter_coefficient", float, 0.0, "m/s^0.5", ">= 0",
           "carter: C_L (per face).", _nonnegative),
+        K("leakoff.initial_crack_age", float, 0.0, "s", ">= 0",
+          "carter: how long the initial cracks have leaked at t = 0, as if grown from the "
+          "wells at the leak-off-dominated rate (l ∝ sqrt(t)): a point at the distance s from "
+          "the nearest well, on an initial fracture reaching s_max from it, was reached at "
+          "t_0 = −T (1 − (s/s_max)²). With T = 0 the whole initial crack is reached at t = 0 "
+          "and leaks 2 C_L/sqrt(t) per face, without bound at the start (more than it holds "
+          "unless C_L is small). The leak-off vertex's l(T) = Q0 sqrt(T)/(2π C_L) = s_max "
+          "makes the history that vertex's.", _nonnegative),
         K("leakoff.coefficient", float, _REQUIRED, "m/(Pa s)", ">= 0",
           "coupled: λ_L, the flux out of both faces together (m²/s per m of fracture) per Pa "
           "of p_f − p_m; p_m is the mean of the matrix pore pressure over the fracture's "
@@ -673,6 +681,11 @@ def _fracture_checks(case: "Case") -> list[str]:
         errors.append(f"leakoff.coefficient = {c['leakoff.coefficient']!r} m/(Pa s) is not "
                       f"allowed with leakoff.model = {c['leakoff.model']!r}: it belongs to the "
                       "coupled leak-off (leakoff.model = 'coupled')")
+    for name in ("leakoff.carter_coefficient", "leakoff.initial_crack_age"):
+        if c[name] != 0 and c["leakoff.model"] != "carter":
+            errors.append(f"{name} = {c[name]!r} is not allowed with leakoff.model = "
+                          f"{c['leakoff.model']!r}: it belongs to the Carter leak-off "
+                          "(leakoff.model = 'carter')")
     if flow == "pressure" and c["leakoff.model"] == "coupled":
         errors.append("leakoff.model = 'coupled' is not allowed with fracture.flow = "
                       "'pressure': the leak-off needs the fluid balance of fracture.flow = "

@@ -387,7 +387,7 @@ class HydraulicFracture(Poroelasticity):
                  wells: list[Well], min_aperture: float, ridge_threshold: float,
                  reach: float, tip_radius: float, smoothing: float = 0.0,
                  core: float = 0.0, core_margin: float = 0.0,
-                 initial_fracture_pressure: float = 0.0,
+                 initial_fracture_pressure: float = 0.0, initial_age: float = 0.0,
                  pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),
                  options_prefix: str = "biot_", fracture_linear_solver: str = "mumps",
                  **kwargs):
@@ -426,6 +426,7 @@ class HydraulicFracture(Poroelasticity):
         self.smoothing = smoothing  # m, σ of fracture.smoothed_points
         self.core, self.core_margin = core, core_margin  # m, see broken_segments
         self.initial_fracture_pressure = initial_fracture_pressure  # Pa, absolute
+        self.initial_age = initial_age  # s, how long the initial Γ_h has leaked (Carter)
         self.fixed_pressure = fixed_pressure
         self.pressure_stabilization = pressure_stabilization  # β ℓ/E' (m/Pa), lubrication.py
         # Γ_h is grown from the wells and from these points (m), e.g. the initial cracks'
@@ -481,7 +482,9 @@ class HydraulicFracture(Poroelasticity):
                 old_gamma, old_flow.previous_pressure.x.array)
             arrival = gamma.transfer(old_gamma, old_flow.arrival)
             new = ~np.isin(gamma.parent_ids, old_gamma.parent_ids)
-            arrival[new] = self.time
+            # reached within the step [t_old, t]: at its middle, on average (at t they would
+            # leak nothing in the step that reached them, a lag of one step on every vertex)
+            arrival[new] = 0.5 * (self._t_old + self.time)
             flow.arrival[:] = arrival
             # The fluid volume of each vertex: its share of the opening on the new Γ_h, scaled
             # so that the fluid in the fracture is exactly what it was
@@ -497,11 +500,26 @@ class HydraulicFracture(Poroelasticity):
                     flow.lumped
             self.rebuilds += 1
         else:
-            flow.arrival[:] = self.time
+            flow.arrival[:] = self.initial_arrival(gamma.points)
             flow.pressure.x.array[:] = self.initial_fracture_pressure - self.initial_pore_pressure
             flow.previous_pressure.x.array[:] = flow.pressure.x.array
         self._create_snes()
         return True
+
+    def initial_arrival(self, points: np.ndarray) -> np.ndarray:
+        """t_0 (s) of the initial Γ_h's vertices at ``points`` (m): reached ``initial_age``
+        before the run's start as a leak-off-dominated crack is (l ∝ sqrt(t)), so a vertex at
+        the distance s from the nearest well, on a Γ_h reaching s_max from it, at
+        t_0 = t − T (1 − (s/s_max)²); T = 0: all at t."""
+        arrival = np.full(len(points), self.time)
+        if self.initial_age <= 0 or not self.wells:
+            return arrival
+        wells = np.array([w.position for w in self.wells], dtype=float)
+        distance = np.linalg.norm(points[:, None, :] - wells[None], axis=-1).min(axis=1)
+        reach = self.comm.allreduce(float(distance.max(initial=0.0)), op=MPI.MAX)
+        if reach > 0:
+            arrival -= self.initial_age * (1 - (distance / reach) ** 2)
+        return arrival
 
     def _vertex_positions(self, network: fracture.Network) -> np.ndarray:
         """Where Γ_h's vertices go (m): the ridge smoothed along itself

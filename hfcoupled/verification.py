@@ -465,7 +465,8 @@ class KGDVerification(Verification):
     fluid volumes are doubled for t_eff. The symmetry then holds by construction; in the whole
     plane one wing can run ahead of the other (seen on h = ℓ: 0.17 against 0.11 m).
 
-    The run starts from an initial crack holding the fluid volume V_0 of its initial pressure;
+    The run starts from an initial crack holding the fluid volume V_0 of its initial pressure
+    (with Carter leak-off, having leaked for leakoff.initial_crack_age T: t_eff adds T);
     the references are taken at the same fluid volume, t_eff = t + V_0/Q0 (they start from
     nothing at t = 0), and the errors over the second half of the run, t >= time.end/2, when
     the initial crack is forgotten. Measured: w(0) and p(0) − σ_n, the aperture and the net
@@ -506,6 +507,9 @@ class KGDVerification(Verification):
         self.line = self._line_sampler(problem.domain.mesh, case)
         self.km = self.effective_km = None
         self.nominal_solution = None  # the same as self.solution where toughness plays no part
+        # Carter: the initial crack has leaked for leakoff.initial_crack_age before t = 0,
+        # i.e. the volume Q0 T went in before the run (all of it lost, in the vertex)
+        self.age = case["leakoff.initial_crack_age"]
         if case["leakoff.model"] == "carter":
             self.regime = "leak-off vertex"
             self.solution, self.nominal_solution = (analytical.kgd_leakoff_vertex(
@@ -582,7 +586,7 @@ class KGDVerification(Verification):
 
     def record(self, time, problem):
         pressure, aperture = problem.well_values()[0]
-        effective = time + problem.initial_volume * (2 / self.wings) / self.rate
+        effective = time + self.age + problem.initial_volume * (2 / self.wings) / self.rate
         row = (time, effective, self.half_length(), aperture, pressure - self.closure)
         self.history.append(row)
         sol = self.solution

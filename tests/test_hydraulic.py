@@ -115,6 +115,9 @@ def test_monolithic_jacobian_is_exact(fluid):
 
 @pytest.mark.parametrize("leakoff", [{"leakoff__model": "none"}, {"leakoff__model": "carter",
                                           "leakoff__carter_coefficient": 1e-6},
+                                      {"leakoff__model": "carter",
+                                       "leakoff__carter_coefficient": 1e-6,
+                                       "leakoff__initial_crack_age": 2e-3},
                                       {"leakoff__model": "coupled",
                                        "rock__permeability": 1e-15}])
 def test_injection_conserves_the_fluid_mass(leakoff):
@@ -132,10 +135,20 @@ def test_injection_conserves_the_fluid_mass(leakoff):
     assert (ts.column("well_pressure_0")[1:] > 0.5e6).all()   # injection raises the pressure
     assert result.summary["fracture"]["mass_balance_error_max"] < 1e-3
     model = leakoff["leakoff__model"]
-    if model == "carter":  # on an unchanged Γ_h reached at t = 0: 4 C_L |Γ_h| sqrt(t) exactly
+    if model == "carter":  # on an unchanged Γ_h: 4 C_L Σ L_i (sqrt(t − t_0,i) − sqrt(−t_0,i))
         assert (ts.column("fracture_length") == ts.column("fracture_length")[0]).all()
-        expected = 4 * 1e-6 * ts.column("fracture_length") * np.sqrt(ts.column("time"))
+        age = leakoff.get("leakoff__initial_crack_age", 0.0)
+        gamma = result.problem.gamma
+        points, lengths = gamma.gathered(gamma.lumped_mass.array)
+        s = np.linalg.norm(points - 1.0, axis=1)  # from the well at the plate's centre
+        exposed = age * (1 - (s / s.max()) ** 2)  # −t_0: leakoff.initial_crack_age
+        assert exposed.max() == pytest.approx(age) and exposed.min() == 0.0
+        t = ts.column("time")[:, None]
+        expected = 4e-6 * (lengths * (np.sqrt(t + exposed) - np.sqrt(exposed))).sum(axis=1)
         assert np.allclose(ts.column("leaked_volume"), expected, rtol=1e-10, atol=0)
+        if age > 0:  # less than a fresh crack's 4 C_L |Γ_h| sqrt(t): a loss that has slowed
+            fresh = 4e-6 * ts.column("fracture_length") * np.sqrt(ts.column("time"))
+            assert (ts.column("leaked_volume")[1:] < 0.9 * fresh[1:]).all()
     elif model == "coupled":
         leaked = ts.column("leaked_volume")
         assert (np.diff(leaked) > 0).all() and leaked[-1] > 0.01 * injected[-1]
