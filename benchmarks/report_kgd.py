@@ -97,6 +97,24 @@ def validation_section(res) -> str:
             "case's l from 12.2 % to 8.6 % and the 0.06 cP case's from 20.7 % to 15.9 %; the "
             "500 cP case's from 2.7 % to 4.6 %.\n")
     out.append(
+        "**A trial that was not kept: the fluid on to the band's cap.** A diffuse crack acts as "
+        "a sharp one that ends about πℓ/4 beyond its broken band (the crack-length functional "
+        "of the optimal profile's cap, for AT1 and AT2 alike; AT1's d is 0.371 there). With "
+        "Γ_h's tips moved on to that point instead of d_c = 0.8 (a trial on top of git "
+        "6addefc, measured by hand with this benchmark): the 0.06 cP run's l 8.7 %, w(0) "
+        "9.6 %, p(0) 29.9 % (p(0) within 7 % but in two stick phases of its growth, +29 %), "
+        "but the 100 cP run's l 11.8 % and the 500 cP run's l 16.8 %, w(0) 12.0 %: too long. "
+        "The Sneddon plate (benchmarks/sneddon.py, h = ℓ/2) says why. With the load to "
+        "d_c, at a + 0.71ℓ, the band opens like a sharp crack of a + 0.6ℓ (area +12.5 % at "
+        "a/ℓ = 10); with the load to d = 0.371, at a + 1.25ℓ, like one of a + 0.85ℓ (area "
+        "+17.8 %). The cap is partly intact, and pressing on it drives the crack more easily "
+        "than a sharp crack of its length is driven. In the toughness-dominated run that "
+        "offset the excess toughness; in the viscous runs it let the crack run ahead. So the "
+        "excess toughness of a growing crack is not the dry cap (the load to d_c is about "
+        "consistent with the opening): it is in the growth. The damage functional grows 1.6 "
+        "to 2 times as fast as Γ_h, against the mesh factor 1.375; and at h = ℓ the tip "
+        "sticks and slips.\n")
+    out.append(
         "Not yet verified here: the M vertex (K_m ≤ 0.5: its net pressure near the well exceeds "
         "the AT1 strength unless l/ℓ ≳ 100), the power-law and Carter leak-off cases.\n")
     out.append(measured(res))
