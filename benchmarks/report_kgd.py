@@ -88,14 +88,18 @@ def validation_section(res) -> str:
             f"pressure p(0) on the crack, p sqrt(π l), is {t['K_wet_tip'] / 1e6:.3f} MPa m^0.5 "
             f"against K_eff = {k_eff / 1e6:.3f}: the crack grows at a toughness about "
             f"{t['K_wet_tip'] / k_eff - 1:.0%} above the phase-field's K_eff, so its pressure "
-            "is too high and it is too short. Measured by hand on the same case (not part of "
-            "this benchmark): without the broken core behind the tips "
-            "(`fracture.broken_core = 0`) that excess is about 16 %; the crack is only "
-            "l/ℓ ≈ 15 long, so the K_eff of a long crack may not apply yet: at ℓ = h = 2.5 mm "
-            "(l/ℓ ≈ 40) p(0) was 24 % above the reference at t = 19 s against 40 % at "
-            "ℓ = 1 cm (that run was not finished). The fluid at the tip took the 100 cP "
-            "case's l from 12.2 % to 8.6 % and the 0.06 cP case's from 20.7 % to 15.9 %; the "
-            "500 cP case's from 2.7 % to 4.6 %.\n")
+            "is too high and it is too short (with a broken core of h behind the tips, the "
+            "default up to git 6426ba8, about 27 %). The excess shrinks with ℓ: at "
+            "ℓ = h = 2.5 mm (l/ℓ ≈ 40) p(0) was 24 % above the reference at t = 19 s against "
+            "40 % at ℓ = 1 cm (measured by hand; that run was not finished). It is not the "
+            "band's width: across the grown band the AT1 crack-length functional per unit "
+            "length is 1.38, the mesh factor 1 + 3h/(8ℓ) = 1.375 (sampled in the water run's "
+            "final state). Nor the split: with `damage.split = spectral` the initial crack "
+            "held 6.9 MPa without growing (the Griffith benchmark's crack, loaded by the "
+            "variational potential p ∫ u·∇d, breaks down within 3 % of LEFM). Likely it is "
+            "the pressure's work on the damage ahead of the tip, which the face load leaves "
+            "out with the band's cap (next paragraph): of order p/σ_c of the elastic drive "
+            "there, ~0.5 in this run, and p/σ_c ∝ sqrt(ℓ/l), as the excess falls.\n")
     out.append(
         "**A trial that was not kept: the fluid on to the band's cap.** A diffuse crack acts as "
         "a sharp one that ends about πℓ/4 beyond its broken band (the crack-length functional "
@@ -111,9 +115,12 @@ def validation_section(res) -> str:
         "than a sharp crack of its length is driven. In the toughness-dominated run that "
         "offset the excess toughness; in the viscous runs it let the crack run ahead. So the "
         "excess toughness of a growing crack is not the dry cap (the load to d_c is about "
-        "consistent with the opening): it is in the growth. The damage functional grows 1.6 "
-        "to 2 times as fast as Γ_h, against the mesh factor 1.375; and at h = ℓ the tip "
-        "sticks and slips.\n")
+        "consistent with the opening). A second trial gave the damage alone the tip's "
+        "pressure over the cap (face load and aperture unchanged): the water run's p(0) at "
+        "t = 19.4 s fell from +40 % to +11 %, but the staggered iterations of growing steps "
+        "no longer converged (200 iterations, cut-backs to dt = 0.07 s): the damage's load "
+        "was no longer the derivative of the mechanics' energy. Not kept either; a "
+        "consistent form is the next step.\n")
     out.append(
         "Not yet verified here: the M vertex (K_m ≤ 0.5: its net pressure near the well exceeds "
         "the AT1 strength unless l/ℓ ≳ 100), the power-law and Carter leak-off cases.\n")

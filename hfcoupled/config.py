@@ -284,14 +284,18 @@ def _keys() -> list[Key]:
           "the extracted ridge zig-zags between rows of vertices, and where it steps from one "
           "row to the next the aperture pinched. 0: none. Default: damage.length_scale.",
           _nonnegative, derived=lambda c: c["damage.length_scale"]),
-        K("fracture.broken_core", float, _REQUIRED, "m", ">= 0",
-          "Half-width of the fully broken core (d = 1, the optimal profile beyond, as for "
+        K("fracture.broken_core", float, 0.0, "m", ">= 0",
+          "Half-width of a fully broken core (d = 1, the optimal profile beyond, as for "
           "damage.initial_cracks) imposed along the lubrication mesh whenever it grows, except "
           "within broken_core + damage.length_scale of its tips, where the damage evolves "
-          "freely. Without it the grown crack keeps cells of a few per cent stiffness along "
-          "its ridge that hold it shut against the fluid (hfcoupled/coupling.py, "
-          "HydraulicFracture.broken_segments). 0: none. Default: damage.initial_crack_core.",
-          _nonnegative, derived=lambda c: c["damage.initial_crack_core"]),
+          "freely (hfcoupled/coupling.py, HydraulicFracture.broken_segments). 0: none, the "
+          "grown band keeps the damage it grew. With an earlier aperture operator the band, "
+          "broken along its ridge only, held shut against the fluid at h = ℓ/2; now it opens "
+          "as the reference does (KGD 500 cP, h = ℓ/2, t = 16 s: l +2.3 %, w(0) −1.7 %, p(0) "
+          "−3.3 % without a core), and a core of h made the KGD cracks tougher (h = ℓ, "
+          "500/100/0.06 cP: l 4.6/8.6/15.9 % off with it, 4.1/7.5/14.7 % without; but the "
+          "100 cP w(0) and p(0) 10.1/23.7 % without, 7.7/17.9 % with).",
+          _nonnegative),
         K("leakoff.model", str, _REQUIRED, "-", " | ".join(LEAKOFF_MODELS),
           "Fluid loss from the fracture (per unit length, both faces): none; "
           "carter: 2 C_L/sqrt(t − t_0) (t_0: when the fracture reached the point), lost; "
@@ -305,8 +309,8 @@ def _keys() -> list[Key]:
         K("leakoff.initial_crack_age", float, 0.0, "s", ">= 0",
           "carter: how long the initial cracks have leaked at t = 0, as if grown from the "
           "wells at the leak-off-dominated rate (l ∝ sqrt(t)): a point at the distance s from "
-          "the nearest well, on an initial fracture reaching s_max from it, was reached at "
-          "t_0 = −T (1 − (s/s_max)²). With T = 0 the whole initial crack is reached at t = 0 "
+          "the nearest well was reached at t_0 = −T (1 − (s/s_max)²), s_max that distance of the "
+          "initial fractures' farthest point (one s_max for all of them). With T = 0 the whole initial crack is reached at t = 0 "
           "and leaks 2 C_L/sqrt(t) per face, without bound at the start (more than it holds "
           "unless C_L is small). The leak-off vertex's l(T) = Q0 sqrt(T)/(2π C_L) = s_max "
           "makes the history that vertex's.", _nonnegative),

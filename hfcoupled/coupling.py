@@ -509,8 +509,8 @@ class HydraulicFracture(Poroelasticity):
     def initial_arrival(self, points: np.ndarray) -> np.ndarray:
         """t_0 (s) of the initial Γ_h's vertices at ``points`` (m): reached ``initial_age``
         before the run's start as a leak-off-dominated crack is (l ∝ sqrt(t)), so a vertex at
-        the distance s from the nearest well, on a Γ_h reaching s_max from it, at
-        t_0 = t − T (1 − (s/s_max)²); T = 0: all at t."""
+        the distance s from the nearest well at t_0 = t − T (1 − (s/s_max)²), s_max the
+        largest such distance on Γ_h (one for all its cracks); T = 0: all at t."""
         arrival = np.full(len(points), self.time)
         if self.initial_age <= 0 or not self.wells:
             return arrival
