@@ -309,11 +309,11 @@ def _keys() -> list[Key]:
         K("leakoff.initial_crack_age", float, 0.0, "s", ">= 0",
           "carter: how long the initial cracks have leaked at t = 0, as if grown from the "
           "wells at the leak-off-dominated rate (l ∝ sqrt(t)): a point at the distance s from "
-          "the nearest well was reached at t_0 = −T (1 − (s/s_max)²), s_max that distance of the "
-          "initial fractures' farthest point (one s_max for all of them). With T = 0 the whole initial crack is reached at t = 0 "
-          "and leaks 2 C_L/sqrt(t) per face, without bound at the start (more than it holds "
-          "unless C_L is small). The leak-off vertex's l(T) = Q0 sqrt(T)/(2π C_L) = s_max "
-          "makes the history that vertex's.", _nonnegative),
+          "the nearest well was reached at t_0 = −T (1 − (s/s_max)²), s_max that distance of "
+          "the initial fractures' farthest point (one s_max for all of them). With T = 0 the "
+          "whole initial crack is reached at t = 0 and leaks 2 C_L/sqrt(t) per face, without "
+          "bound at the start (more than it holds unless C_L is small). The leak-off vertex's "
+          "l(T) = Q0 sqrt(T)/(2π C_L) = s_max makes the history that vertex's.", _nonnegative),
         K("leakoff.coefficient", float, _REQUIRED, "m/(Pa s)", ">= 0",
           "coupled: λ_L, the flux out of both faces together (m²/s per m of fracture) per Pa "
           "of p_f − p_m; p_m is the mean of the matrix pore pressure over the fracture's "

@@ -312,8 +312,9 @@ def test_viscous_injection_into_a_closed_crack_keeps_a_smooth_pressure():
 def test_a_grown_fracture_is_broken_through_behind_its_tips():
     """With fracture.broken_core = h (default 0), Γ_h grown by a band whose ridge alone is
     broken (d = 1 on the line, the optimal profile across it) gets the cored profile of the
-    initial cracks behind its tips (d = 1 within the core), on its edges farther than core + ℓ from the tips: the last ℓ/2 before a tip
-    keeps its damage, so the coring cannot move a tip; a failed step's reset undoes it."""
+    initial cracks behind its tips (d = 1 within the core), on its edges farther than core + ℓ
+    from the tips: the last ℓ/2 before a tip keeps its damage, so the coring cannot move a
+    tip; a failed step's reset undoes it."""
     table = plate(fracture__broken_core=H)
     table["domain"]["refinements"][0]["embed"] = True  # vertices all along the line
     problem, field = simulation.build_problem(config.from_dict(table))
