@@ -56,6 +56,9 @@ FRACTURE_RTOL = 1e-6
 #: the critical-point search all stalled for 50), then backtracking (slow where the cubic law
 #: makes the first full step overshoot, but it decreases ‖R‖ every iteration)
 LINE_SEARCHES = ("basic", "l2", "bt")
+#: where the fluid's volume and load end at a tip (config fracture.tip_load): at Γ_h's end
+#: vertex, or over the band's cap ahead of it too (module fracture, "Caps")
+TIP_LOADS = ("faces", "caps")
 #: how far (a fraction of ℓ = tip_radius/2) Γ_h's tips must have moved with the damage for
 #: Γ_h to be remeasured and the step solved again (fracture.tip_points): d moves by about
 #: this much at the tip, |∇d| ~ 1/ℓ there, when the damage iterates change by it
@@ -335,18 +338,21 @@ class HydraulicFracture(Poroelasticity):
     """Biot rock with damage and fluid-filled fractures: (u, p_m, p_f) solved together.
 
     The fracture pressure p_f lives on Γ_h (:mod:`hfcoupled.fracture`), extracted from the
-    damage when the run starts and rebuilt after every step in which the damage ridge grew,
-    p_f and the fluid volumes being carried over. The aperture is w = A u (for the current d
-    and Γ_h); the crack faces carry p_ext = P (p_f − α p_0), p_f − α p_0 carried across the
-    band (a damaged band carries the matrix pore pressure α p_m itself, so the total traction
-    on its faces is −p_f when p_m = p_0). With ``fixed_pressure`` p_f stays at its initial
-    value and there is no flow (a pressurised crack: Sneddon, Griffith).
+    damage when the run starts and rebuilt after every step in which the damage ridge grew, p_f
+    and the fluid volumes being carried over (V^n: the fluid of t_n, shared out as the opening
+    of the step's start state on the new Γ_h). The aperture of the mobility is w = A u and the
+    stored volume M_Γ Ã u (for the current d and Γ_h; Ã = A, or with ``tip_load = "caps"`` with
+    the band's caps at the tips: module fracture); the crack faces carry p_ext = P̃ (p_f − α
+    p_0), p_f − α p_0 carried across the band (a damaged band carries the matrix pore pressure α
+    p_m itself, so the total traction on its faces is −p_f when p_m = p_0). With
+    ``fixed_pressure`` p_f stays at its initial value and there is no flow (a pressurised crack:
+    Sneddon, Griffith).
 
     One PETSc SNES (Newton, backtracking line search) solves the step residual
 
         R = [R_biot(u, p_m; p_ext(p_f)),  −G R_lub(w(u), p_f)]
 
-    with its exact Jacobian [[J_biot, −G (M_Γ A)ᵀ], [−G (M_Γ A + Δt ∂_w T(w) p A), −G² Δt T(w)]]
+    with its exact Jacobian [[J_biot, −G (M_Γ Ã)ᵀ], [−G (M_Γ Ã + Δt ∂_w T(w) p A), −G² Δt T(w)]]
     (R_lub in m², the pressure unknown (p_f − p_0)/G with G the shear modulus: the blocks then
     all scale like G, and the (u, p_f) coupling blocks are transposes of each other up to the
     flow term). The linear solver (``solver.fracture_linear``) is MUMPS LU or GMRES with a
@@ -386,6 +392,7 @@ class HydraulicFracture(Poroelasticity):
     def __init__(self, domain, rock, sides, *, fluid: Fluid, leakoff: Leakoff,
                  wells: list[Well], min_aperture: float, ridge_threshold: float,
                  reach: float, tip_radius: float, smoothing: float = 0.0,
+                 tip_load: str = "faces",
                  core: float = 0.0, core_margin: float = 0.0,
                  initial_fracture_pressure: float = 0.0, initial_age: float = 0.0,
                  pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),
@@ -424,6 +431,9 @@ class HydraulicFracture(Poroelasticity):
         self.min_aperture, self.ridge_threshold = min_aperture, ridge_threshold
         self.reach, self.tip_radius = reach, tip_radius
         self.smoothing = smoothing  # m, σ of fracture.smoothed_points
+        if tip_load not in TIP_LOADS:
+            raise ValueError(f"fracture.tip_load = {tip_load!r}: allowed {', '.join(TIP_LOADS)}")
+        self.tip_load = tip_load  # faces | caps: the fluid's volume and load at the tips
         self.core, self.core_margin = core, core_margin  # m, see broken_segments
         self.initial_fracture_pressure = initial_fracture_pressure  # Pa, absolute
         self.initial_age = initial_age  # s, how long the initial Γ_h has leaked (Carter)
@@ -435,6 +445,7 @@ class HydraulicFracture(Poroelasticity):
         self.gamma: fracture.LubricationMesh | None = None
         self.flow: ReynoldsFlow | None = None
         self._dt, self._t_old = 0.0, 0.0
+        self._within_step = False  # between step() and commit_step(): V^n is of _history[0]
         self.injected_volume = self.leaked_volume = self.initial_volume = 0.0
         self.rebuilds = 0
         self._snes = self._load = self._X = self._F = self._J = None
@@ -466,7 +477,8 @@ class HydraulicFracture(Poroelasticity):
                                "or an initial crack (give damage.initial_cracks through each "
                                "well)")
         gamma = fracture.LubricationMesh(network, self.damage.function_space, self.reach,
-                                         self.shares, self._vertex_positions(network))
+                                         self.shares, self._vertex_positions(network),
+                                         caps=self.tip_load == "caps")
         missing = [w.position for w, dof in zip(self.wells, self._well_dofs(gamma)) if dof < 0]
         if missing:
             raise RuntimeError(f"wells at {missing} are not on the fracture (no damaged ridge "
@@ -486,18 +498,25 @@ class HydraulicFracture(Poroelasticity):
             # leak nothing in the step that reached them, a lag of one step on every vertex)
             arrival[new] = 0.5 * (self._t_old + self.time)
             flow.arrival[:] = arrival
-            # The fluid volume of each vertex: its share of the opening on the new Γ_h, scaled
-            # so that the fluid in the fracture is exactly what it was
+            # The fluid volume V^n of each vertex: its share of the opening at the step's
+            # start (t_n) on the new Γ_h, scaled so that the fluid in the fracture is exactly
+            # what it was. Not the current iterate's opening: within a step that is the
+            # step's end, and V^n shaped like it filled the step's new opening at the tips
+            # without a flow there (the KGD demo: l 4.1 %, w(0) 5.8 % off; now 3.6, 4.5 %)
             old_total = fracture.global_sum(self.comm, old_flow.previous_volume[
                 : old_gamma.num_owned])
-            self._update_aperture()
-            volume = flow.volume()
+            volume = self._stored_volume(self._history[0] if self._within_step
+                                         else self.state)
             total = fracture.global_sum(self.comm, volume)
             flow.previous_volume[: gamma.num_owned] = volume * (
                 old_total / total if total != 0 else 0.0)
             if total == 0:
                 flow.previous_volume[: gamma.num_owned] = old_total / gamma.length * \
                     flow.lumped
+            # the last step's increments (BDF2), moved so that their sum (0: the fluid
+            # balance of that step) is kept
+            flow.previous_increment[:] = gamma.carried(old_gamma, old_flow.previous_increment)
+            self._update_aperture()
             self.rebuilds += 1
         else:
             flow.arrival[:] = self.initial_arrival(gamma.points)
@@ -546,8 +565,19 @@ class HydraulicFracture(Poroelasticity):
         Not at every staggered iteration: moved with each damage iterate, the tips kept the
         iterations from converging in some growing steps (KGD at h = ℓ: 200 iterations with
         max |Δd| stuck at 3e-2, three cut-backs in a row)."""
-        positions = self._vertex_positions(self.gamma.network)
-        moved = np.abs(positions - self.gamma.positions).max(initial=0.0)
+        network = self.gamma.network
+        positions = self._vertex_positions(network)
+        # the tips only advance (as Γ_h only grows): moved back and forth, each move changing
+        # the face load on the cap ahead of them, a tip cycled between two points 1 mm apart
+        # (a 500 cP KGD run: Γ_h 0.0857 ↔ 0.0869 m, 200 staggered iterations)
+        old = self.gamma.positions
+        ends = np.flatnonzero(np.bincount(network.edges.ravel(), minlength=len(old)) == 1)
+        for tip in ends:
+            neighbour = network.edges[np.any(network.edges == tip, axis=1)][0].sum() - tip
+            if (np.linalg.norm(positions[tip] - positions[neighbour])
+                    < np.linalg.norm(old[tip] - positions[neighbour])):
+                positions[tip] = old[tip]
+        moved = np.abs(positions - old).max(initial=0.0)
         if moved <= TIP_MOVE * self.tip_radius / 2:
             return False
         self.gamma.move_vertices(positions)
@@ -587,25 +617,26 @@ class HydraulicFracture(Poroelasticity):
         return gamma.source_dofs[: len(self.wells)]
 
     def damage_load_energy(self):
-        """(p_ext u − P(p ū))·∇d (J/m³): the fluid pressure's push on the damage, the
-        d-derivative of the face load's work −Σ_i p_i L_i w_i with the band means ū_i held
-        (module fracture). With u alone a rigid translation U of the rock pushed the damage
-        by U·∇p_ext where p_ext drops to 0 at the edge of the reach (seen: damage cycling
-        between 0.03 and 0.08 there, 7 cm off a crack, at every staggered iteration)."""
+        """(p_ext u − P̃(p ū))·∇d (J/m³): the fluid pressure's push on the damage, the
+        d-derivative of the face load's work −Σ_i p_i L_i w̃_i with the band means ū_i held
+        (module fracture; over the caps at the tips too). With u alone a rigid translation U
+        of the rock pushed the damage by U·∇p_ext where p_ext drops to 0 at the edge of the
+        reach (seen: damage cycling between 0.03 and 0.08 there, 7 cm off a crack, at every
+        staggered iteration)."""
         u, _ = ufl.split(self.state)
         grad_d = ufl.grad(self.damage)
         moment = ufl.as_vector(self.face_pressure_moment)
         return self.face_pressure * ufl.inner(u, grad_d) - ufl.inner(moment, grad_d)
 
     def _assemble_residual(self, bcs) -> float:
-        """The Biot residual minus the face load (M_Γ A)ᵀ (p_f − α p_0) plus the coupled
+        """The Biot residual minus the face load (M_Γ Ã)ᵀ (p_f − α p_0) plus the coupled
         leak-off's source G (l_n − (a_2/a_0) l_{n−1}) (class docstring), on free rows."""
         super()._assemble_residual(bcs)
         flow = self.flow
         values = flow.pressure.x.petsc_vec.copy()
         values.shift((1 - self.rock.biot_coefficient) * self.initial_pore_pressure)
-        load = self._opening.createVecRight()
-        self._opening.multTranspose(values, load)
+        load = self._face_load.createVecRight()
+        self._face_load.multTranspose(values, load)
         n = self._num_owned
         loads = load.array_r.copy()
         if self.leakoff.into_matrix and self._dt > 0:
@@ -621,9 +652,15 @@ class HydraulicFracture(Poroelasticity):
         return self._rhs.norm()
 
     def _build_operators(self):
-        """M_Γ A (and C of the coupled leak-off) for the current d and Γ_h."""
+        """M_Γ A, M_Γ Ã (and C of the coupled leak-off) for the current d and Γ_h."""
         gamma = self.gamma
+        for old in {id(m): m for m in (getattr(self, "_opening", None),
+                                       getattr(self, "_face_load", None))
+                    if m is not None}.values():
+            old.destroy()
         self._opening = gamma.opening_matrix(self.damage, self.W, self.ridge_threshold)
+        self._face_load = gamma.opening_matrix(self.damage, self.W, self.ridge_threshold,
+                                               load=True) if gamma.caps else self._opening
         self._inverse_lumped = gamma.lumped_mass.copy()
         self._inverse_lumped.reciprocal()
         self._aperture_vector = self.flow.aperture.x.petsc_vec
@@ -687,27 +724,42 @@ class HydraulicFracture(Poroelasticity):
         return values
 
     def _update_aperture(self):
-        """aperture ← A u for the current state."""
+        """aperture ← A u, stored volume ← M_Γ Ã u for the current state."""
         w = self._aperture_vector
-        self._opening.mult(self._state_vector(), w)
+        state = self._state_vector()
+        self._opening.mult(state, w)
         w.pointwiseMult(w, self._inverse_lumped)
         w.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        self.flow.stored_volume = self._stored_volume(self.state, state)
+
+    def _stored_volume(self, function, vector=None) -> np.ndarray:
+        """L_i w̃_i = (M_Γ Ã x)_i (m², owned Γ_h vertices) of the state ``function`` (its
+        PETSc vector ``vector``, if at hand): the fluid volume it holds (class docstring)."""
+        if vector is None:
+            vector = self._state_copy
+            vector.array_w[:] = function.x.array[: self._num_owned]
+            vector.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        stored = self._face_load.createVecLeft()
+        self._face_load.mult(vector, stored)
+        out = stored.array_r[: self.gamma.num_owned].copy()
+        stored.destroy()
+        return out
 
     def _update_face_pressure(self):
-        """p_ext = P (s (p_f − α p_0)), carried across the band (Pa); s the aperture's scale
-        (module fracture), so that the damage's load is the d-derivative of the face load's
-        work Σ_i L_i p_i w_i."""
+        """p_ext = P̃ (s̃ (p_f − α p_0)), carried across the band (and over its caps, with
+        tip_load = "caps") (Pa); s̃ the stored volume's scale (module fracture), so that the
+        damage's load is the d-derivative of the face load's work Σ_i L_i p_i w̃_i."""
         flow = self.flow
         shift = (1 - self.rock.biot_coefficient) * self.initial_pore_pressure
         values = flow.pressure.x.petsc_vec.copy()
         values.shift(shift)
         gamma = self.gamma
-        values.pointwiseMult(values, gamma.opening_scale)
+        values.pointwiseMult(values, gamma.load_scale if gamma.caps else gamma.opening_scale)
         gamma.extension(values, self.face_pressure.x.petsc_vec)
         self.face_pressure.x.scatter_forward()
-        weight = gamma.projected(self._band_weight)
+        weight = gamma.projected(self._band_weight, load=True)
         for form, moment in zip(self._band_moments, self.face_pressure_moment):
-            mean = gamma.projected(form)  # m_i ū_i,c
+            mean = gamma.projected(form, load=True)  # m̃_i ū_i,c
             a, m = mean.getArray(), weight.getArray(readonly=True)
             a[:] = np.divide(a, m, out=np.zeros_like(a), where=m > 0) * values.getArray(
                 readonly=True)
@@ -842,8 +894,9 @@ class HydraulicFracture(Poroelasticity):
         n_state = self._num_owned
         f = F.array
         f[:n_state] = self._rhs.array_r[:n_state]
-        f[n_state:] = -self.pressure_scale * self.flow.residual(self._dt, self._injected(),
-                                                                  self._leak())
+        f[n_state:] = -self.pressure_scale * self.flow.residual(
+            self._dt, self._injected(), self._leak(), float(self.theta.value),
+            float(self.c2.value))
 
     def _snes_jacobian(self, snes, X, J, P):
         self._unpack(X)
@@ -853,12 +906,12 @@ class HydraulicFracture(Poroelasticity):
             self._attach_band_amg(J)
 
     def _assemble_monolithic(self, out=None) -> PETSc.Mat:
-        G, dt = self.pressure_scale, self._dt
-        T, Tw = self.flow.jacobians(dt)
+        G, dt, theta = self.pressure_scale, self._dt, float(self.theta.value)
+        T, Tw = self.flow.jacobians(dt, theta)
         Tw.diagonalScale(None, self._inverse_lumped)
         flow_on_u = Tw.matMult(self._opening)
-        lower = self._opening.copy()
-        lower.axpy(dt, flow_on_u, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+        lower = self._face_load.copy()
+        lower.axpy(theta, flow_on_u, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
         lower.scale(-G)
         T.scale(-G * G)
         biot, load, leak = self._A, self._load, []
@@ -904,7 +957,7 @@ class HydraulicFracture(Poroelasticity):
         bcs = self._bcs(drained)
         self._current_bcs, self._current_drained = bcs, drained
         self._build_operators()
-        load = self._opening.transpose(PETSc.Mat())
+        load = self._face_load.transpose(PETSc.Mat())
         load.scale(-self.pressure_scale)
         imap = self.W.dofmap.index_map
         rows = np.concatenate([bc.dof_indices()[0][: bc.dof_indices()[1]] for bc in bcs])
@@ -965,6 +1018,7 @@ class HydraulicFracture(Poroelasticity):
         step's record (its fracture volume, measured on Γ_h) is of the Γ_h it was solved on."""
         self._dt, self._t_old = dt, self.time
         self.update_fracture(reroute=True)
+        self._within_step = True
         return super().step(dt)
 
     def commit_step(self) -> None:
@@ -972,15 +1026,21 @@ class HydraulicFracture(Poroelasticity):
         flow = self.flow
         self._unpack_state()
         volume = flow.volume()
+        n = self.gamma.num_owned
         if self._dt == 0.0:
             self.initial_volume = fracture.global_sum(self.comm, volume)
+            flow.previous_increment[:] = 0.0
         else:
             self.injected_volume += sum(w.injected(self._t_old, self.time) for w in self.wells)
-            self.leaked_volume += fracture.global_sum(self.comm, self._leak())
+            leak = self._leak()
+            self.leaked_volume += fracture.global_sum(self.comm, leak)
             if self.leakoff.into_matrix:
                 self._previous_leak = self._distributed_leak()
-        flow.previous_volume[: self.gamma.num_owned] = volume
+            flow.previous_increment[:n] = volume - flow.previous_volume[:n] + leak - \
+                self._injected()
+        flow.previous_volume[:n] = volume
         flow.previous_pressure.x.array[:] = flow.pressure.x.array
+        self._within_step = False
         self.update_fracture()
 
     def _unpack_state(self):
@@ -992,11 +1052,11 @@ class HydraulicFracture(Poroelasticity):
         return (super().snapshot(), self.gamma, self.gamma.positions.copy(), flow,
                 flow.pressure.x.array.copy(),
                 flow.previous_pressure.x.array.copy(), flow.previous_volume.copy(),
-                flow.arrival.copy(), self.rebuilds)
+                flow.previous_increment.copy(), flow.arrival.copy(), self.rebuilds)
 
     def restore(self, snapshot) -> None:
-        base, gamma, positions, flow, pressure, previous, volume, arrival, self.rebuilds = \
-            snapshot
+        (base, gamma, positions, flow, pressure, previous, volume, increment, arrival,
+         self.rebuilds) = snapshot
         super().restore(base)
         if not np.array_equal(positions, gamma.positions):  # Γ_h moved in the failed step
             gamma.move_vertices(positions)
@@ -1009,6 +1069,7 @@ class HydraulicFracture(Poroelasticity):
         flow.pressure.x.array[:] = pressure
         flow.previous_pressure.x.array[:] = previous
         flow.previous_volume[:] = volume
+        flow.previous_increment[:] = increment
         flow.arrival[:] = arrival
         self._update_face_pressure()
 

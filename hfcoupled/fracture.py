@@ -48,7 +48,8 @@ Without ū_i, the interpolated ω_i, which varies a little across the band on an
 mesh, turns a rigid translation U of the band into an
 "opening" U·∫ ω_i ∇d dx (tens of per cent of w where U ≫ w); with it a translation opens
 nothing, exactly, and Σ_i ℓ_i w_i is the band's opening volume up to Σ_i ū_i·∫ω_i∇d dx (the
-part of −∫ u·∇d that a translation would give); the fluid's volume is Σ_i L_i w_i. For
+part of −∫ u·∇d that a translation would give); the fluid's volume is Σ_i L_i w̃_i (below,
+with the caps). For
 fixed d and Γ_h, w = A u with
 
     M_Γ A = diag(s) (Pᵀ B + Σ_c diag(ḡ_c/m̄) Pᵀ C_c),   s_i = L_i/ℓ_i,
@@ -56,14 +57,35 @@ fixed d and Γ_h, w = A u with
 B, C_c the (bulk P1 × displacement) matrices of ∫ ψ_k (−u·∇d) dx and ∫ ψ_k |∇d| u_c dx,
 ḡ_c = Pᵀ ∫ ψ ∂_c d dx, m̄ = Pᵀ ∫ ψ |∇d| dx and P the (bulk P1 × Γ_h) matrix of the ω_i.
 
-The pressure on the crack faces is the transpose: the virtual work Σ_i L_i p_i δw_i is the
-nodal force (M_Γ A)ᵀ p on u, a smooth distribution of ∫ p_ext (−δu·∇d) dx kind (p_ext =
-P (s p), p_f carried across the band) plus the ū_i terms, so the (u, p_f) coupling blocks of
-the Jacobian are exactly A and its transpose and the coupling is energy-consistent. The damage
-feels the pressure through the potential ∫ p_ext u·∇d dx (:meth:`LubricationMesh.extension`):
-the crack-pressure potential of :mod:`hfcoupled.poroelasticity` with a pressure that varies
-along the crack. (Sampling u on normal lines instead gives point forces along them, with
-which the damaged band's Newton iterations stall.)
+Caps: stored volume and load (``caps``, config fracture.tip_load = "caps")
+--------------------------------------------------------------------------
+Past a tip (an end vertex of Γ_h) the band goes on: its cap, where d falls from d_c to 0.
+The diffuse crack's opening volume −∫ u·∇d counts the cap too (∇d runs along the crack there,
+and (u − ū)·∇d is the stretch along it), and so does the pressure's work in the variational
+formulation (Bourdin, Chukwudozie & Yoshioka 2012). Loaded only up to their end vertices,
+the KGD cracks driven by water broke down and grew at a K = p sqrt(π l) 16–27 % above the
+band's toughness (h = ℓ). With ``caps`` the shares P̃ give the bulk ahead of a tip (within
+``reach``) all to the tip vertex, and with them the same construction gives Ã: the stored
+volume L_i w̃_i = (M_Γ Ã u)_i (the fluid's, so that it fills the cap too). The mobility keeps
+w = A u (shares P, without the caps): at a tip vertex w̃ also holds the cap's stretch (about
+twice w there), volume but not a channel the fluid flows along. A and Ã differ only at the
+tip vertices, where Ã's scale s_i is 1 (the cap's volume is the band's own; s_i there, up to
+1/d_c, corrects the share of a band that ends). Without ``caps`` (the default), Ã = A: the
+stored volume, the load and the damage's drive end at the tip vertex. (With caps the KGD
+cracks driven by water grow at the band's toughness, but the viscous ones run 5–7 % long at
+h = ℓ: the cap is pressed with the tip vertex's pressure, while the pressure of a viscous
+crack drops steeply within its tip region. docs/validation.md, KGD.)
+
+The pressure on the crack faces is the transpose: the virtual work Σ_i L_i p_i δw̃_i is the
+nodal force (M_Γ Ã)ᵀ p on u, a smooth distribution of ∫ p_ext (−δu·∇d) dx kind (p_ext = P̃ (s̃
+p), p_f carried across the band and, with caps, over them; s̃ Ã's scale) plus the ū_i terms, so
+the load is the work conjugate of the stored volume: the (u, p_f) coupling blocks of the
+Jacobian are Ã's transpose and, for the storage, Ã itself, and the coupling is
+energy-consistent. The damage feels the pressure through the potential ∫ p_ext u·∇d dx
+(:meth:`LubricationMesh.extension`): the crack-pressure potential of
+:mod:`hfcoupled.poroelasticity` with a pressure that varies along the crack. (Sampling u on
+normal lines instead gives point forces along them, with which the damaged band's Newton
+iterations stall.)
 """
 
 from __future__ import annotations
@@ -378,8 +400,10 @@ class LubricationMesh:
     """
 
     def __init__(self, network: Network, damage_space: fem.FunctionSpace, reach: float,
-                 shares: fem.FunctionSpace, positions: np.ndarray | None = None):
+                 shares: fem.FunctionSpace, positions: np.ndarray | None = None,
+                 caps: bool = False):
         self.network = network
+        self.caps = caps
         self.damage_space = damage_space
         msh = damage_space.mesh
         self.comm = msh.comm
@@ -427,7 +451,7 @@ class LubricationMesh:
         self.edges = self._gathered_edges()
         self.source_dofs = self._source_dofs()
         self._lumped_form = fem.form(ufl.TestFunction(self.space) * ufl.dx(domain=self.mesh))
-        self.lumped_mass = self.attribution = None
+        self.lumped_mass = self.attribution = self.load_attribution = None
         self.move_vertices(self.positions if positions is None else positions)
 
     def move_vertices(self, positions: np.ndarray) -> None:
@@ -441,14 +465,16 @@ class LubricationMesh:
         self.points = self.space.tabulate_dof_coordinates()[:, :2]
         everyone = self.comm.allgather(self.points[: self.num_owned])
         self.all_points = np.concatenate(everyone).reshape(-1, 2)
-        for old in (self.lumped_mass, self.attribution):
-            if old is not None:
-                old.destroy()
+        for old in {id(m): m for m in (self.lumped_mass, self.attribution,
+                                       self.load_attribution) if m is not None}.values():
+            old.destroy()
         lumped = fem_petsc.assemble_vector(self._lumped_form)
         lumped.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         self.lumped_mass = lumped   # L_i (m)
         self._length = global_sum(self.comm, lumped.array_r[: self.num_owned])
         self.attribution = self._attribution(self.reach)
+        self.load_attribution = self._attribution(self.reach, ahead_too=True) if self.caps \
+            else self.attribution
 
     @property
     def length(self) -> float:
@@ -476,9 +502,10 @@ class LubricationMesh:
             np.asarray(facets, dtype=np.int32)).astype(np.int64)
         return np.concatenate(self.comm.allgather(glob))
 
-    def _attribution(self, reach: float) -> PETSc.Mat:
+    def _attribution(self, reach: float, ahead_too: bool = False) -> PETSc.Mat:
         """P (bulk P1 × Γ dofs): a bulk vertex within ``reach`` of Γ_h, projected onto its
-        nearest edge at the fraction θ from its vertex a to b, gets 1 − θ of a and θ of b."""
+        nearest edge at the fraction θ from its vertex a to b, gets 1 − θ of a and θ of b;
+        one ahead of a tip, none (P̃, ``ahead_too``: all of the tip vertex)."""
         imap = self.shares.dofmap.index_map
         owned = imap.size_local
         P = PETSc.Mat().createAIJ(((owned, imap.size_global),
@@ -504,10 +531,10 @@ class LubricationMesh:
             rows = np.arange(len(x))
             edge, theta = candidates[rows, best], theta[rows, best]
             along = along[rows, best]
-            # Not beyond a tip (an end of Γ_h): the fluid presses on the faces, not on the
-            # rock ahead of them, and the band's cap there opens nothing (its ∇d runs along
-            # the crack: (u − ū)·∇d there is the stretch along it, which read as an opening
-            # of the end vertex, 3 times its neighbours')
+            # Not beyond a tip (an end of Γ_h) for P: the band's cap there is no channel
+            # (its ∇d runs along the crack: (u − ū)·∇d there is the stretch along it, which
+            # read as a mobility aperture of the end vertex 3 times its neighbours'); P̃ gives
+            # it to the tip vertex (stored volume and load: module docstring, "Caps")
             ends = np.bincount(np.searchsorted(self.all_dofs_sorted, self.edges.ravel()),
                                minlength=len(self.all_dofs)) == 1
             tip_a = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 0])]
@@ -517,7 +544,7 @@ class LubricationMesh:
             # edge is tilted by the smoothing, and losing one side of it halved the aperture
             # there)
             ahead = ((along < -AHEAD) & tip_a) | ((along > 1 + AHEAD) & tip_b)
-            near = (distance[rows, best] <= reach) & ~ahead
+            near = (distance[rows, best] <= reach) & (ahead_too | ~ahead)
             start = imap.local_range[0]
             for row, e, t in zip(rows[near], edge[near], theta[near]):
                 P.setValue(int(row + start), int(self.edges[e, 0]), 1.0 - t, addv=True)
@@ -538,17 +565,22 @@ class LubricationMesh:
         return out
 
     def opening_matrix(self, damage: fem.Function, state_space: fem.FunctionSpace,
-                       threshold: float) -> PETSc.Mat:
+                       threshold: float, load: bool = False) -> PETSc.Mat:
         """M_Γ A (Γ dofs × state dofs): row i is L_i w_i (m²) as a function of the state,
         whose displacement is the first component of ``state_space`` (module docstring);
         ``threshold`` d_c, the least damage on Γ_h, bounds the scale s_i by 1/d_c. Sets
-        ``opening_scale`` (s_i, a Γ vector)."""
+        ``opening_scale`` (s_i, a Γ vector).
+
+        With ``load`` (and ``caps``; call after A): M_Γ Ã, the same with the shares P̃ that
+        give the tip vertex the band's cap ahead of it too, and the scale s_i of A but 1 at
+        the ends of Γ_h (sets ``load_scale``): the stored volume and the face load (module
+        docstring, "Caps"). Without ``caps``, Ã = A: this returns A again."""
         z = ufl.TestFunction(self.shares)
         u = ufl.split(ufl.TrialFunction(state_space))[0] if state_space.num_sub_spaces and \
             state_space.sub(0).num_sub_spaces else ufl.TrialFunction(state_space)
         grad_d = ufl.grad(damage)
         weight = ufl.sqrt(ufl.inner(grad_d, grad_d))
-        P = self.attribution
+        P = self.load_attribution if load else self.attribution
 
         def projected(form):
             m = fem_petsc.assemble_matrix(fem.form(form))
@@ -558,7 +590,7 @@ class LubricationMesh:
             return out
 
         def shared(form):
-            return self.projected(fem.form(form))
+            return self.projected(fem.form(form), load)
 
         opening = projected(-z * ufl.inner(u, grad_d) * ufl.dx)
         mass = shared(z * weight * ufl.dx)
@@ -573,31 +605,46 @@ class LubricationMesh:
             opening.axpy(1.0, correction, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
             correction.destroy()
             slope.destroy()
-        # the band's own length of each vertex's share, m̄_i/2, in place of L_i (module
-        # docstring): s_i = L_i/(m̄_i/2), at most 1/d_c
-        lumped = self.lumped_mass.array_r[: self.num_owned]
-        self.opening_scale = mass.duplicate()
-        self.opening_scale.setArray(np.where(
-            mass_values > 0, np.minimum(2 * lumped / np.where(mass_values > 0, mass_values, 1.0),
-                                        1.0 / threshold), 1.0))
-        opening.diagonalScale(self.opening_scale, None)
+        if not load:
+            # the band's own length of each vertex's share, m̄_i/2, in place of L_i (module
+            # docstring): s_i = L_i/(m̄_i/2), at most 1/d_c
+            lumped = self.lumped_mass.array_r[: self.num_owned]
+            self.opening_scale = mass.duplicate()
+            self.opening_scale.setArray(np.where(
+                mass_values > 0,
+                np.minimum(2 * lumped / np.where(mass_values > 0, mass_values, 1.0),
+                           1.0 / threshold), 1.0))
+        if load:  # the caps' volume unscaled: s_i = 1 at the ends of Γ_h
+            if getattr(self, "load_scale", None) is not None:
+                self.load_scale.destroy()
+            self.load_scale = self.opening_scale.copy()
+            ends = np.bincount(np.searchsorted(self.all_dofs_sorted, self.edges.ravel()),
+                               minlength=len(self.all_dofs)) == 1 if len(self.edges) else \
+                np.zeros(len(self.all_dofs), dtype=bool)
+            mine = ends[np.searchsorted(self.all_dofs_sorted,
+                                        np.arange(self.num_owned) + self.global_offset)]
+            self.load_scale.array[mine] = 1.0
+        opening.diagonalScale(self.load_scale if load else self.opening_scale, None)
         mass.destroy()
         return opening
 
-    def projected(self, form) -> PETSc.Vec:
+    def projected(self, form, load: bool = False) -> PETSc.Vec:
         """Pᵀ b (a Γ vector) of the bulk P1 vector b of ``form`` (a linear form on the
-        bulk P1 space of the attribution): b's entries gathered onto the Γ vertices."""
+        bulk P1 space of the attribution): b's entries gathered onto the Γ vertices
+        (``load``: P̃ᵀ b)."""
+        P = self.load_attribution if load else self.attribution
         v = fem_petsc.assemble_vector(form)
         v.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        out = self.attribution.createVecRight()
-        self.attribution.multTranspose(v, out)
+        out = P.createVecRight()
+        P.multTranspose(v, out)
         v.destroy()
         return out
 
     def extension(self, values: PETSc.Vec, out: PETSc.Vec) -> None:
-        """p_ext = P p (bulk P1): the Γ values ``values`` carried across the band, for the
-        damage's crack-pressure potential."""
-        self.attribution.mult(values, out)
+        """p_ext = P̃ p (bulk P1): the Γ values ``values`` carried across the band (and over
+        its caps, with ``caps``), for the damage's crack-pressure potential (the face
+        load's)."""
+        self.load_attribution.mult(values, out)
 
     def transfer(self, old: "LubricationMesh", old_values: np.ndarray) -> np.ndarray:
         """Values at this mesh's dofs (owned + ghosts) of a field on ``old`` (its dofs, owned +
@@ -619,6 +666,31 @@ class LubricationMesh:
         if (~same).any():
             _, nearest = cKDTree(pts).query(self.points[~same])
             out[~same] = vals[nearest]
+        return out
+
+    def carried(self, old: "LubricationMesh", old_values: np.ndarray) -> np.ndarray:
+        """A per-vertex amount on ``old`` (m², its owned dofs first) moved onto this mesh's
+        owned dofs (ghosts 0) so that its sum is kept exactly: each old vertex's value goes to
+        the vertex at the same parent vertex, else to the nearest one."""
+        owned = old.num_owned
+        everyone = self.comm.allgather((old.parent_ids[:owned], old_values[:owned],
+                                        old.points[:owned]))
+        ids = np.concatenate([e[0] for e in everyone]).astype(np.int64)
+        vals = np.concatenate([e[1] for e in everyone])
+        pts = np.concatenate([e[2] for e in everyone]).reshape(-1, 2)
+        out = np.zeros(len(self.parent_ids))
+        if len(ids) == 0 or len(self.all_dofs) == 0:
+            return out
+        order = np.argsort(self.all_parent_ids)
+        position = np.minimum(np.searchsorted(self.all_parent_ids[order], ids), len(order) - 1)
+        same = self.all_parent_ids[order][position] == ids
+        target = np.empty(len(ids), dtype=np.int64)
+        target[same] = order[position[same]]
+        if (~same).any():
+            target[~same] = cKDTree(self.all_points).query(pts[~same])[1]
+        local = self.all_dofs[target] - self.global_offset
+        mine = (local >= 0) & (local < self.num_owned)
+        np.add.at(out, local[mine], vals[mine])
         return out
 
     def geometry(self) -> dict:

@@ -10,14 +10,14 @@ q|q|^{n−1} = −(w^{2n+1}/M') ∂p/∂s, M' = 2^{n+1}(2n+1)ⁿ K / nⁿ, i.e.
 Units: w (m), p (Pa), s (m), q (m²/s), Q_well (m²/s: the total rate into the well, both
 wings), q_L (m/s: the volume that leaves both faces per unit length and time).
 
-Discretisation: P1 on Γ_h, backward Euler, lumped storage. Per time step [t_n, t_{n+1}] and
-Γ_h vertex i (test function φ_i), in m² (volumes per unit thickness):
+Discretisation: P1 on Γ_h, backward Euler (or BDF2, below), lumped storage. Per time step
+[t_n, t_{n+1}] and Γ_h vertex i (test function φ_i), in m² (volumes per unit thickness):
 
-    L_i w_i − V_i^n + Δt ∫_Γ k ∂p ∂φ_i ds + leak_i − Σ_wells ∫ Q dt δ_i,well = 0,
+    L_i w̃_i − V_i^n + Δt ∫_Γ k(w) ∂p ∂φ_i ds + leak_i − Σ_wells ∫ Q dt δ_i,well = 0,
 
-where V_i^n is the fluid volume at i at t_n (L_i w_i of the last step, carried over when Γ_h is
-rebuilt), the injected volume is the exact integral of the rate schedule over the step, and
-leak_i the volume leaked in the step:
+where L_i w̃_i is the stored volume (w̃ = w but at the tips, see the end), V_i^n the fluid volume at
+i at t_n (L_i w̃_i of the last step, carried over when Γ_h is rebuilt), the injected volume is the
+exact integral of the rate schedule over the step, and leak_i the volume leaked in the step:
 - Carter: q_L = 2 C_L / sqrt(t − t_0,i) (C_L per face, two faces; t_0,i the arrival of the
   fracture at vertex i), integrated exactly: leak_i = 4 C_L L_i (sqrt(t_{n+1} − t_0) −
   sqrt(t_n − t_0)).
@@ -25,12 +25,26 @@ leak_i the volume leaked in the step:
   Euler and implicit in both pressures: leak_i = Δt λ_L L_i (p_f,i − p̄_m,i), p̄_m,i the
   matrix pore pressure next to vertex i (its band mean, given by the coupling:
   hfcoupled/coupling.py, where the same volume enters the Biot equation as a source).
+BDF2 (``time.scheme = "bdf2"``, from the second step on, as the Biot equations): with
+X_i = V_i + leaked − injected (cumulative, per vertex) the scheme a_0 X^{n+1} + a_1 X^n +
+a_2 X^{n−1} = −Δt F^{n+1} (a_0 + a_1 + a_2 = 0, F the flux term) reads
+
+    ΔX_i^{n+1} − (a_2/a_0) ΔX_i^n + θ ∫_Γ k(w) ∂p ∂φ_i ds = 0,   θ = Δt/a_0,
+
+ΔX^{n+1} the backward-Euler residual's volumes above. The injected and the Carter volumes are
+exact integrals over the steps, so this is BDF2 for them too (exact for a constant rate, and
+for the coupled leak's Δt λ_L L_i (p_f − p̄_m) when the pressures are steady); Σ_i ΔX_i = 0
+in every step keeps the balance exact. ΔX^n is carried onto a rebuilt Γ_h with its sum
+(:meth:`LubricationMesh.carried`). (With fracture.tip_load = "caps" the KGD demo's 500 cP
+crack ran 6.5 % long at Δt ≤ 2 s and 3–6 % at Δt ≤ 0.5 s with backward Euler, but 6.4 % and
+6.3 % at Δt ≤ 2 and 1 s with BDF2: that dependence on the step is not the flow's time error
+alone.)
 Pressure stabilisation: the aperture of a vertex is read off the displacement across a damage
 band some 4ℓ wide, so pressure modes shorter than ℓ open the band almost not at all, and a volume
 constraint per vertex (the storage term when the flow is slow: a closed crack, a viscous fluid,
 the first steps at a well's point source) makes them blow up into a checkerboard (seen: 3.6 MPa
-at the well, −1 MPa at its neighbours, after one step of a 0.1 Pa s fluid). As for the P1–P1 Biot equations (Aguilar,
-Gaspar, Lisbona & Rodrigo 2008, τ = h²/(4(λ + 2G))), the residual gets
+at the well, −1 MPa at its neighbours, after one step of a 0.1 Pa s fluid). As for the P1–P1
+Biot equations (Aguilar, Gaspar, Lisbona & Rodrigo 2008, τ = h²/(4(λ + 2G))), the residual gets
 
     + ∫_Γ τ ∂(p − p^n) ∂φ_i ds,   τ = β h_Γ² ℓ/E'  (m³/Pa),
 
@@ -41,8 +55,9 @@ change; a pressure mode of wavenumber k sees it as a compliance τk² next to th
 4/(E'k), i.e. a relative (β/4)(h/ℓ)²(kℓ)³: 0.2 % at the wavelength 20ℓ for β = 1, h = ℓ/2,
 but 15 times the crack's compliance at the grid scale k = π/h.
 Tips: zero flux (natural). A minimum aperture w_0 > 0 replaces w by w_0 + max(w, 0) in k so that
-the equation stays non-degenerate where the crack is closed; storage uses w itself, so the fluid
-volume is the band's opening volume and the balance is exact.
+the equation stays non-degenerate where the crack is closed; storage uses the stored volume
+L_i w̃_i that the coupling gives (``stored_volume``: the band's opening volume, with its caps
+at the tips, hfcoupled/fracture.py), so the balance is exact.
 """
 
 from __future__ import annotations
@@ -116,6 +131,11 @@ class ReynoldsFlow:
         self.aperture = fem.Function(space, name="aperture")
         self.previous_pressure = fem.Function(space, name="previous_pressure")  # p^n (Pa)
         self.previous_volume = np.zeros(len(self.pressure.x.array))  # V^n (m²), local
+        # ΔX^n (m², local): the last step's V^n − V^{n−1} + leak − injected, for BDF2
+        self.previous_increment = np.zeros(len(self.pressure.x.array))
+        # L_i w̃_i (m², owned vertices), if the coupling gives one: the stored volume, whose
+        # aperture w̃ differs from ``aperture`` (the mobility's) at the tips (coupling.py)
+        self.stored_volume: np.ndarray | None = None
         self.arrival = np.zeros(len(self.pressure.x.array))          # t_0 (s), local
         q = ufl.TestFunction(space)
         trial = ufl.TrialFunction(space)
@@ -155,7 +175,10 @@ class ReynoldsFlow:
         return self.gamma.num_owned
 
     def volume(self) -> np.ndarray:
-        """L_i w_i (m²) at the owned vertices."""
+        """The fluid volume at the owned vertices (m²): ``stored_volume`` if set, else
+        L_i w_i."""
+        if self.stored_volume is not None:
+            return self.stored_volume.copy()
         return self.lumped * self.aperture.x.array[: self.owned]
 
     def leaked(self, t_old: float, t_new: float,
@@ -181,12 +204,17 @@ class ReynoldsFlow:
             return np.zeros(self.owned)
         return dt * self.leakoff.coefficient * self.lumped
 
-    def residual(self, dt: float, injected: np.ndarray, leak: np.ndarray) -> np.ndarray:
+    def residual(self, dt: float, injected: np.ndarray, leak: np.ndarray,
+                 theta: float | None = None, history: float = 0.0) -> np.ndarray:
         """The step residual (m²) at the owned vertices; ``injected`` the injected volume per
-        owned vertex over the step, ``leak`` the leaked volume."""
+        owned vertex over the step, ``leak`` the leaked volume; BDF2 (module docstring):
+        ``theta`` θ = Δt/a_0 (s; default Δt: backward Euler) and ``history`` a_2/a_0."""
         n = self.owned
+        theta = dt if theta is None else theta
         out = self.volume() - self.previous_volume[:n] + leak - injected
-        out += dt * self._assembled(self._flux_vector, self.flux).array_r[:n]
+        if history:
+            out -= history * self.previous_increment[:n]
+        out += theta * self._assembled(self._flux_vector, self.flux).array_r[:n]
         if self.stabilizing is not None:
             out += self._assembled(self._stabilizing_vector, self.stabilizing).array_r[:n]
         return out
@@ -199,13 +227,13 @@ class ReynoldsFlow:
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         return b
 
-    def jacobians(self, dt: float) -> tuple[PETSc.Mat, PETSc.Mat]:
+    def jacobians(self, dt: float, theta: float | None = None) -> tuple[PETSc.Mat, PETSc.Mat]:
         """(∂R/∂p_f in m²/Pa, ∂/∂w of ∫ k ∂p ∂φ ds in m/s) of the step residual: assembled.
         ∂R/∂p_f includes the coupled leak's Δt λ_L L_i (diagonal); its p̄_m derivative is the
-        coupling's (hfcoupled/coupling.py)."""
+        coupling's (hfcoupled/coupling.py). ``theta`` as for :meth:`residual`."""
         T = fem_petsc.assemble_matrix(self.flux_pressure)
         T.assemble()
-        T.scale(dt)
+        T.scale(dt if theta is None else theta)
         if self.leakoff.into_matrix:
             diagonal = T.createVecLeft()
             diagonal.array[:] = self.leak_conductance(dt)

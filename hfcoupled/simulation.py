@@ -162,6 +162,7 @@ def _build(case: config.Case, comm: MPI.Comm):
             wells=well_list, min_aperture=case["fracture.min_aperture"],
             ridge_threshold=case["fracture.ridge_threshold"], reach=case["fracture.reach"],
             tip_radius=2 * case["damage.length_scale"], smoothing=case["fracture.smoothing"],
+            tip_load=case["fracture.tip_load"],
             initial_age=case["leakoff.initial_crack_age"],
             core=case["fracture.broken_core"],
             core_margin=case["fracture.broken_core"] + case["damage.length_scale"],

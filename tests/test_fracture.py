@@ -251,3 +251,33 @@ def test_tips_move_on_to_where_the_damage_falls_to_the_threshold(comm):
     assert network.points[tip, 0] < moved[tip, 0] < end[0] + OVERSHOOT + H
     value = PointSampler(field.space.mesh, moved[tip][None, :])(field.d)[0]
     assert abs(value - THRESHOLD) < 1e-9
+
+
+def test_carried_amounts_keep_their_sum_and_their_vertices(comm):
+    """A per-vertex amount (the last step's volume increments of BDF2) moved onto a grown Γ_h:
+    the same value at the same parent vertex, nothing at the new ones, and the sum kept
+    exactly (hfcoupled.fracture.LubricationMesh.carried), on 1 and 2 ranks."""
+    long = ((0.3, 0.5), (0.7, 0.5))
+    field = banded(comm, [long])                          # refined along the long crack
+    field.d.x.array[:] = 0.0
+    field.add_cracks([((0.4, 0.5), (0.6, 0.5))])          # drawn short first
+    sources = np.array([(0.5, 0.5)])
+    short = fracture.ridge_network(field.d, sources, THRESHOLD, 2 * ELL, 2 * ELL)
+    shares = fem.functionspace(field.space.mesh, ("Lagrange", 1))
+    old = fracture.LubricationMesh(short, field.space, 2 * ELL + 2 * H, shares)
+    field.add_cracks([long])                              # the band grows both ways
+    grown = fracture.ridge_network(field.d, sources, THRESHOLD, 2 * ELL, 2 * ELL, short)
+    new = fracture.LubricationMesh(grown, field.space, 2 * ELL + 2 * H, shares)
+    assert grown.length > short.length + 0.15
+    values = np.sin(50 * old.points[:, 0]) + 2.0            # any amount, one per vertex
+    moved = new.carried(old, values)
+    total = lambda mesh, v: comm.allreduce(float(v[: mesh.num_owned].sum()), op=MPI.SUM)
+    assert np.isclose(total(new, moved), total(old, values), rtol=1e-14, atol=0)
+    kept = dict(zip(*[np.concatenate(comm.allgather(a[: old.num_owned]))
+                      for a in (old.parent_ids, values)]))
+    mine = new.parent_ids[: new.num_owned]
+    same = np.array([i in kept for i in mine])
+    assert np.allclose(moved[: new.num_owned][same], [kept[i] for i in mine[same]], rtol=0,
+                       atol=1e-14)
+    assert np.all(moved[: new.num_owned][~same] == 0.0)
+    assert comm.allreduce(int((~same).sum()), op=MPI.SUM) > 10   # the grown part's vertices

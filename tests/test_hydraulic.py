@@ -50,12 +50,15 @@ def plate(width=2.0, ell=ELL, **extra):
 
 
 def directional_errors(table, rng, relative=1e-6):
-    """|J v − (R(x+v) − R(x−v))/2| / |J v| for v along (u, p_m), p_f, all of x and p_m."""
+    """|J v − (R(x+v) − R(x−v))/2| / |J v| for v along (u, p_m), p_f, all of x and p_m, on
+    the state's rows and the fracture's apart."""
     problem, field = simulation.build_problem(config.from_dict(table))
     hfcoupled.coupling.staggered(problem, field, problem.apply_load, 1e-4, 200)
     problem.commit_step()
     dt = 1e-3
     problem._dt, problem._t_old = dt, problem.time
+    if table["time"]["scheme"] == "bdf2":  # as after a step of 2 Δt: θ = Δt/a_0 ≠ Δt
+        problem._previous_dt = 2 * dt
     problem._begin_step(dt)
     problem._prepare(drained=True)
     X = problem._X
@@ -69,6 +72,7 @@ def directional_errors(table, rng, relative=1e-6):
     fixed = np.concatenate([bc.dof_indices()[0][: bc.dof_indices()[1]]
                             for bc in problem._current_bcs])
     fixed = fixed[fixed < n]
+    comm = problem.comm
     errors = []
     pore_pressure = problem._p_dofs[problem._p_dofs < n]
     for block in ("u", "p_f", "all", "p_m"):
@@ -91,7 +95,14 @@ def directional_errors(table, rng, relative=1e-6):
         plus.axpy(-1, minus)
         plus.scale(0.5)
         plus.axpy(-1, Jv)
-        errors.append(plus.norm() / Jv.norm())
+        # the state's rows and the fracture's apart (the Biot rows dwarf the flow's), each
+        # against at least 1 % of |J v| (a block with no coupling that way, p_m to p_f
+        # without leak-off, is round-off against round-off)
+        whole = Jv.norm()
+        for rows in (slice(0, n), slice(n, None)):
+            size, miss = (np.sqrt(comm.allreduce(float(x.array[rows] @ x.array[rows]),
+                                                 op=MPI.SUM)) for x in (Jv, plus))
+            errors.append(miss / max(size, 1e-2 * whole))
     return errors
 
 
@@ -99,17 +110,24 @@ def directional_errors(table, rng, relative=1e-6):
                                         "fluid__power_law_index": 0.6,
                                         "fluid__consistency": 0.05},
                                    {"leakoff__model": "coupled", "leakoff__coefficient": 1e-9,
-                                    "rock__permeability": 1e-15}])
+                                    "rock__permeability": 1e-15},
+                                   {"fracture__tip_load": "caps"},
+                                   {"time__scheme": "bdf2", "leakoff__model": "coupled",
+                                    "leakoff__coefficient": 1e-9, "rock__permeability": 1e-15,
+                                    "fracture__tip_load": "caps"}])
 def test_monolithic_jacobian_is_exact(fluid):
-    """Measured 1e-9 for perturbations of 1e-6 of the state: round-off of the differences.
-    A missing block (the aperture's dependence of the flow term, the face load) is O(1).
-    Coupled leak-off (λ_L = 1e-9 m/(Pa s): about a tenth of the step's storage): measured
-    3e-9; without its p_f diagonal 3e-2 (p_f direction), its ∂R_f/∂p_m 1e-3 and its
-    ∂R_biot/∂p_m 3e-4 (p_m direction), its ∂R_biot/∂p_f 7e-3 (p_f direction). The (u, p_m)
-    and mixed directions of this check cross a kink for some seeds (about half of the seeds
-    0–7, 1 and 2 ranks, with or without leak-off: 3e-4 to 9e-3; a kink, not a missing term:
-    seed 4 gives 1.4e-3 at perturbations of 1e-6, 3e-10 at 1e-7); seed 7 does not."""
-    errors = directional_errors(plate(**fluid), np.random.default_rng(7))
+    """Measured at most 6e-8 for perturbations of 1e-8 of the state (seeds 0–7, each fluid):
+    round-off of the differences. A missing block (the aperture's dependence of the flow
+    term, the face load) is O(1); with fracture.tip_load = caps, the storage of the band's cap
+    at the tips alone, 2.6e-4. Coupled
+    leak-off (λ_L = 1e-9 m/(Pa s): about a tenth of the step's storage): without its p_f diagonal
+    3e-2 (p_f direction), its ∂R_f/∂p_m 1e-3 and its ∂R_biot/∂p_m 3e-4 (p_m direction), its
+    ∂R_biot/∂p_f 7e-3 (p_f direction).
+    Perturbations of 1e-6 cross a kink of the damage's energy split for some seeds (3e-4 to
+    9e-3 in the (u, p_m) and mixed directions; seed 7 gives 3.4e-3 at 1e-6, 1.1e-3 at 1e-7,
+    3e-9 at 1e-8): a kink, not a missing term. BDF2 (θ = Δt/a_0, after a step of 2 Δt): Δt
+    in place of θ in the flow's aperture block gives 1.1e-5."""
+    errors = directional_errors(plate(**fluid), np.random.default_rng(7), relative=1e-8)
     assert max(errors) < 1e-6
 
 
@@ -119,10 +137,14 @@ def test_monolithic_jacobian_is_exact(fluid):
                                        "leakoff__carter_coefficient": 1e-6,
                                        "leakoff__initial_crack_age": 2e-3},
                                       {"leakoff__model": "coupled",
-                                       "rock__permeability": 1e-15}])
+                                       "rock__permeability": 1e-15},
+                                      {"leakoff__model": "coupled", "time__scheme": "bdf2",
+                                       "rock__permeability": 1e-15,
+                                       "fracture__tip_load": "caps"}])
 def test_injection_conserves_the_fluid_mass(leakoff):
     """Coupled: λ_L its default 2 k/(μ b) (8.6e-11 m/(Pa s)); the volumes are booked exactly
-    (measured mass balance 1e-14)."""
+    (measured mass balance 1e-14), with BDF2 and the caps' storage too (BDF2's step
+    increments sum to zero)."""
     result = hfcoupled.run(config.from_dict(plate(**leakoff)), quiet=True)
     ts = result.timeseries
     assert ts.column("time")[-1] == pytest.approx(3e-3, rel=1e-12)

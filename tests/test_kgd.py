@@ -5,14 +5,14 @@ coarse version of benchmarks/kgd.py, which runs the same case and two more fluid
 500 cP transition case (E' = 56 GPa, K_IC = 1.70 MPa m^0.5, Q0 = 2e-7 m²/s total, K_m = 1.42),
 h = ℓ = 1 cm along the embedded crack line, 40 s: l grows from 0.06 to 0.15 m. Measured (1 rank,
 23 steps, about 2 min on a shared core): over the second half, against the transition
-solution at the mesh's toughness K_eff = K_IC sqrt(1 + 3h/(8ℓ)), l 4.1 %, w(0) 5.8 %,
-p(0) 4.2 %. The verification's own tolerances (issue #4's for the transition: l 5 %, w(0)
+solution at the mesh's toughness K_eff = K_IC sqrt(1 + 3h/(8ℓ)), l 3.6 %, w(0) 4.5 %,
+p(0) 2.9 %. The verification's own tolerances (issue #4's for the transition: l 5 %, w(0)
 10 %) must hold, and p(0) is held to 10 %.
 
 (Until Γ_h's tips followed the damage to its d_c points (fracture.tip_points), this test ran a
 mesh twice as coarse, h = ℓ = 2 cm over 80 s: with the fluid reaching the tip, l there is 6.1 %
-long, outside the issue's 5 %. On this mesh the 100 cP case has l 7.5 % and the 0.06 cP case
-l 14.7 %: docs/validation.md.)
+long, outside the issue's 5 %. On this mesh the 100 cP case has l 6.1 % and the 0.06 cP case
+l 14.4 %, or 6.3 % and 5.1 % with fracture.tip_load = "caps": docs/validation.md.)
 """
 
 from pathlib import Path
