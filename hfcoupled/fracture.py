@@ -449,6 +449,9 @@ class LubricationMesh:
         self.shares = shares
         self.reach = reach
         self.edges = self._gathered_edges()
+        # the ends of Γ_h (one edge), by position in all_dofs_sorted
+        self._ends = np.bincount(np.searchsorted(self.all_dofs_sorted, self.edges.ravel()),
+                                 minlength=len(self.all_dofs)) == 1
         self.source_dofs = self._source_dofs()
         self._lumped_form = fem.form(ufl.TestFunction(self.space) * ufl.dx(domain=self.mesh))
         self.lumped_mass = self.attribution = self.load_attribution = None
@@ -535,8 +538,7 @@ class LubricationMesh:
             # (its ∇d runs along the crack: (u − ū)·∇d there is the stretch along it, which
             # read as a mobility aperture of the end vertex 3 times its neighbours'); P̃ gives
             # it to the tip vertex (stored volume and load: module docstring, "Caps")
-            ends = np.bincount(np.searchsorted(self.all_dofs_sorted, self.edges.ravel()),
-                               minlength=len(self.all_dofs)) == 1
+            ends = self._ends
             tip_a = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 0])]
             tip_b = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 1])]
             # (beyond by more than round-off: the bulk on a symmetry line through a well at
@@ -614,15 +616,12 @@ class LubricationMesh:
                 mass_values > 0,
                 np.minimum(2 * lumped / np.where(mass_values > 0, mass_values, 1.0),
                            1.0 / threshold), 1.0))
-        if load:  # the caps' volume unscaled: s_i = 1 at the ends of Γ_h
+        else:  # the caps' volume unscaled: s_i = 1 at the ends of Γ_h
             if getattr(self, "load_scale", None) is not None:
                 self.load_scale.destroy()
             self.load_scale = self.opening_scale.copy()
-            ends = np.bincount(np.searchsorted(self.all_dofs_sorted, self.edges.ravel()),
-                               minlength=len(self.all_dofs)) == 1 if len(self.edges) else \
-                np.zeros(len(self.all_dofs), dtype=bool)
-            mine = ends[np.searchsorted(self.all_dofs_sorted,
-                                        np.arange(self.num_owned) + self.global_offset)]
+            mine = self._ends[np.searchsorted(self.all_dofs_sorted,
+                                              np.arange(self.num_owned) + self.global_offset)]
             self.load_scale.array[mine] = 1.0
         opening.diagonalScale(self.load_scale if load else self.opening_scale, None)
         mass.destroy()
@@ -649,45 +648,20 @@ class LubricationMesh:
     def transfer(self, old: "LubricationMesh", old_values: np.ndarray) -> np.ndarray:
         """Values at this mesh's dofs (owned + ghosts) of a field on ``old`` (its dofs, owned +
         ghosts): at the same parent vertex, else the old value at the nearest old vertex."""
-        owned = old.num_owned
-        mine = (old.parent_ids[:owned], old_values[:owned], old.points[:owned])
-        everyone = self.comm.allgather(mine)
-        ids = np.concatenate([e[0] for e in everyone]).astype(np.int64)
-        vals = np.concatenate([e[1] for e in everyone])
-        pts = np.concatenate([e[2] for e in everyone]).reshape(-1, 2)
-        out = np.zeros(len(self.parent_ids))
+        ids, vals, pts = _gathered_owned(old, old_values)
         if len(ids) == 0:
-            return out
-        order = np.argsort(ids)
-        position = np.searchsorted(ids[order], self.parent_ids)
-        position = np.minimum(position, len(ids) - 1)
-        same = ids[order][position] == self.parent_ids
-        out[same] = vals[order][position[same]]
-        if (~same).any():
-            _, nearest = cKDTree(pts).query(self.points[~same])
-            out[~same] = vals[nearest]
-        return out
+            return np.zeros(len(self.parent_ids))
+        return vals[_same_or_nearest(ids, pts, self.parent_ids, self.points)]
 
     def carried(self, old: "LubricationMesh", old_values: np.ndarray) -> np.ndarray:
         """A per-vertex amount on ``old`` (m², its owned dofs first) moved onto this mesh's
         owned dofs (ghosts 0) so that its sum is kept exactly: each old vertex's value goes to
         the vertex at the same parent vertex, else to the nearest one."""
-        owned = old.num_owned
-        everyone = self.comm.allgather((old.parent_ids[:owned], old_values[:owned],
-                                        old.points[:owned]))
-        ids = np.concatenate([e[0] for e in everyone]).astype(np.int64)
-        vals = np.concatenate([e[1] for e in everyone])
-        pts = np.concatenate([e[2] for e in everyone]).reshape(-1, 2)
+        ids, vals, pts = _gathered_owned(old, old_values)
         out = np.zeros(len(self.parent_ids))
         if len(ids) == 0 or len(self.all_dofs) == 0:
             return out
-        order = np.argsort(self.all_parent_ids)
-        position = np.minimum(np.searchsorted(self.all_parent_ids[order], ids), len(order) - 1)
-        same = self.all_parent_ids[order][position] == ids
-        target = np.empty(len(ids), dtype=np.int64)
-        target[same] = order[position[same]]
-        if (~same).any():
-            target[~same] = cKDTree(self.all_points).query(pts[~same])[1]
+        target = _same_or_nearest(self.all_parent_ids, self.all_points, ids, pts)
         local = self.all_dofs[target] - self.global_offset
         mine = (local >= 0) & (local < self.num_owned)
         np.add.at(out, local[mine], vals[mine])
@@ -713,6 +687,31 @@ class LubricationMesh:
         pts = np.concatenate([e[0] for e in everyone]).reshape(-1, 2)
         vals = np.concatenate([e[1] for e in everyone])
         return pts, vals
+
+
+def _gathered_owned(mesh: LubricationMesh, values: np.ndarray):
+    """(parent ids, values, points) of the owned dofs of ``mesh``, of every rank, on every
+    rank."""
+    owned = mesh.num_owned
+    everyone = mesh.comm.allgather((mesh.parent_ids[:owned], values[:owned],
+                                    mesh.points[:owned]))
+    return (np.concatenate([e[0] for e in everyone]).astype(np.int64),
+            np.concatenate([e[1] for e in everyone]),
+            np.concatenate([e[2] for e in everyone]).reshape(-1, 2))
+
+
+def _same_or_nearest(ids: np.ndarray, points: np.ndarray, query_ids: np.ndarray,
+                     query_points: np.ndarray) -> np.ndarray:
+    """For each query (parent id, point), the index of the entry with the same parent id,
+    else of the one nearest to its point (``ids`` not empty)."""
+    order = np.argsort(ids)
+    position = np.minimum(np.searchsorted(ids[order], query_ids), len(ids) - 1)
+    same = ids[order][position] == query_ids
+    out = np.empty(len(query_ids), dtype=np.int64)
+    out[same] = order[position[same]]
+    if (~same).any():
+        out[~same] = cKDTree(points).query(query_points[~same])[1]
+    return out
 
 
 def global_sum(comm: MPI.Comm, values: np.ndarray) -> float:
