@@ -505,8 +505,8 @@ class HydraulicFracture(Poroelasticity):
             # without a flow there (the KGD demo: l 4.1 %, w(0) 5.8 % off; now 3.6, 4.5 %)
             old_total = fracture.global_sum(self.comm, old_flow.previous_volume[
                 : old_gamma.num_owned])
-            volume = self._stored_volume(self._history[0] if self._within_step
-                                         else self.state)
+            volume = self._stored_volume(self._state_vector(
+                self._history[0] if self._within_step else None))
             total = fracture.global_sum(self.comm, volume)
             flow.previous_volume[: gamma.num_owned] = volume * (
                 old_total / total if total != 0 else 0.0)
@@ -730,15 +730,11 @@ class HydraulicFracture(Poroelasticity):
         self._opening.mult(state, w)
         w.pointwiseMult(w, self._inverse_lumped)
         w.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
-        self.flow.stored_volume = self._stored_volume(self.state, state)
+        self.flow.stored_volume = self._stored_volume(state)
 
-    def _stored_volume(self, function, vector=None) -> np.ndarray:
-        """L_i w̃_i = (M_Γ Ã x)_i (m², owned Γ_h vertices) of the state ``function`` (its
-        PETSc vector ``vector``, if at hand): the fluid volume it holds (class docstring)."""
-        if vector is None:
-            vector = self._state_copy
-            vector.array_w[:] = function.x.array[: self._num_owned]
-            vector.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+    def _stored_volume(self, vector: PETSc.Vec) -> np.ndarray:
+        """L_i w̃_i = (M_Γ Ã x)_i (m², owned Γ_h vertices) of the state vector ``vector``
+        (:meth:`_state_vector`): the fluid volume it holds (class docstring)."""
         stored = self._face_load.createVecLeft()
         self._face_load.mult(vector, stored)
         out = stored.array_r[: self.gamma.num_owned].copy()
@@ -754,7 +750,7 @@ class HydraulicFracture(Poroelasticity):
         values = flow.pressure.x.petsc_vec.copy()
         values.shift(shift)
         gamma = self.gamma
-        values.pointwiseMult(values, gamma.load_scale if gamma.caps else gamma.opening_scale)
+        values.pointwiseMult(values, gamma.load_scale)
         gamma.extension(values, self.face_pressure.x.petsc_vec)
         self.face_pressure.x.scatter_forward()
         weight = gamma.projected(self._band_weight, load=True)

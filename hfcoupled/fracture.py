@@ -571,7 +571,7 @@ class LubricationMesh:
         """M_Γ A (Γ dofs × state dofs): row i is L_i w_i (m²) as a function of the state,
         whose displacement is the first component of ``state_space`` (module docstring);
         ``threshold`` d_c, the least damage on Γ_h, bounds the scale s_i by 1/d_c. Sets
-        ``opening_scale`` (s_i, a Γ vector).
+        ``opening_scale`` (s_i, a Γ vector) and, without ``caps``, ``load_scale`` (the same).
 
         With ``load`` (and ``caps``; call after A): M_Γ Ã, the same with the shares P̃ that
         give the tip vertex the band's cap ahead of it too, and the scale s_i of A but 1 at
@@ -616,8 +616,10 @@ class LubricationMesh:
                 mass_values > 0,
                 np.minimum(2 * lumped / np.where(mass_values > 0, mass_values, 1.0),
                            1.0 / threshold), 1.0))
+            if not self.caps:
+                self.load_scale = self.opening_scale
         else:  # the caps' volume unscaled: s_i = 1 at the ends of Γ_h
-            if getattr(self, "load_scale", None) is not None:
+            if getattr(self, "load_scale", None) is not None:  # with caps: its own copy
                 self.load_scale.destroy()
             self.load_scale = self.opening_scale.copy()
             mine = self._ends[np.searchsorted(self.all_dofs_sorted,

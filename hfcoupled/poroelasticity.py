@@ -511,10 +511,12 @@ class Poroelasticity:
     def _num_owned(self) -> int:
         return self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
 
-    def _state_vector(self):
-        """A PETSc copy of the state: numpy writes to state.x never reach a PETSc Vec unseen."""
+    def _state_vector(self, function=None):
+        """A PETSc copy of the state (or of ``function``, a state of the same space): numpy
+        writes to state.x never reach a PETSc Vec unseen."""
         vec = self._state_copy
-        vec.array_w[:] = self.state.x.array[: self._num_owned]
+        vec.array_w[:] = (self.state if function is None else function).x.array[
+            : self._num_owned]
         vec.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         return vec
 
