@@ -23,9 +23,10 @@ Solutions
   Detournay (1988), *Int. J. Numer. Anal. Methods Geomech.* 12, 551-572, and
   Abousleiman et al. (1996), *Geotechnique* 46(2), 187-195 (isotropic case).
 
-* :func:`griffith_critical_stress`, :func:`centre_crack_width_factor` and
-  :func:`sneddon_opening` -- a straight crack of half-length a in an elastic plate (linear
-  elastic fracture mechanics: Griffith 1921, Sneddon 1946, Tada, Paris & Irwin 2000).
+* :func:`griffith_critical_stress`, :func:`centre_crack_width_factor`,
+  :func:`sneddon_opening`, :func:`crack_stress_intensity` and :func:`crack_centre_opening`
+  -- a straight crack of half-length a in an elastic plate (linear elastic fracture
+  mechanics: Griffith 1921, Sneddon 1946, Tada, Paris & Irwin 2000).
 * :func:`kgd_viscosity_vertex`, :func:`kgd_power_law_viscosity_vertex`,
   :func:`kgd_toughness_vertex`, :func:`kgd_transition`, :func:`kgd_leakoff_vertex` -- the
   plane-strain (KGD) hydraulic fracture driven at a total rate Q0 (Detournay 2016; Adachi &
@@ -44,6 +45,7 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.integrate import quad
 from scipy.optimize import brentq, least_squares, root
 from scipy.special import beta, betainc, erfc, erfcx, eval_chebyt, eval_chebyu, hyp2f1
 
@@ -553,6 +555,63 @@ def sneddon_opening(x: ArrayLike, half_length: float, net_pressure: float,
     x = np.asarray(x, dtype=float)
     inside = np.clip(1 - (x / half_length) ** 2, 0.0, None)
     return 4 * net_pressure * half_length / plane_strain_modulus * np.sqrt(inside)
+
+
+def _symmetric_pressure(positions: ArrayLike, net_pressure: ArrayLike,
+                        half_length: float) -> tuple[Callable[[float], float], np.ndarray]:
+    """p(|x|) (Pa) interpolated linearly between the samples, held at the last sample's value
+    beyond it (up to the tip), and the angles θ = arcsin(s/a) of the samples inside the crack
+    (the kinks of p(a sin θ), for the quadrature), for the integrals below."""
+    a = _positive("half_length", half_length)
+    s, p = np.asarray(positions, dtype=float), np.asarray(net_pressure, dtype=float)
+    if s.ndim != 1 or s.shape != p.shape or s.size == 0:
+        raise ValueError(f"positions and net_pressure must be 1D arrays of one length; got "
+                         f"shapes {s.shape} and {p.shape}")
+    if np.any(s < 0) or np.any(s > a * (1 + 1e-12)):
+        raise ValueError(f"positions must lie in [0, half_length = {a!r}]; got "
+                         f"[{s.min()!r}, {s.max()!r}]")
+    order = np.argsort(s)
+    s, p = s[order], p[order]
+    return lambda x: float(np.interp(x, s, p)), np.arcsin(np.clip(s[(s > 0) & (s < a)] / a, 0, 1))
+
+
+def _piecewise_quad(integrand: Callable[[float], float], kinks: np.ndarray) -> float:
+    """∫_0^{π/2} integrand dθ, by adaptive quadrature (scipy) between consecutive kinks."""
+    edges = np.unique(np.concatenate([[0.0], kinks, [math.pi / 2]]))
+    return float(sum(quad(integrand, lo, hi)[0] for lo, hi in zip(edges[:-1], edges[1:])))
+
+
+def crack_stress_intensity(positions: ArrayLike, net_pressure: ArrayLike,
+                           half_length: float) -> float:
+    """K_I (Pa m^½) at the tips of a crack −a < x < a in an infinite plate whose faces carry
+    the symmetric net pressure p(|x|) (Pa), sampled at ``positions`` (distances from the
+    centre, m; :func:`_symmetric_pressure`):
+
+        K_I = 2 sqrt(a/π) ∫_0^a p(s) ds / sqrt(a² − s²) = 2 sqrt(a/π) ∫_0^{π/2} p(a sin θ) dθ
+
+    (the weight function of the centre crack, Tada, Paris & Irwin 2000, p. 5.1). A uniform p
+    gives p sqrt(π a). For a hydraulic fracture's computed pressure it is the stress intensity
+    the crack grows at (LEFM), to compare with its toughness."""
+    p, kinks = _symmetric_pressure(positions, net_pressure, half_length)
+    value = _piecewise_quad(lambda theta: p(half_length * math.sin(theta)), kinks)
+    return 2 * math.sqrt(half_length / math.pi) * value
+
+
+def crack_centre_opening(positions: ArrayLike, net_pressure: ArrayLike, half_length: float,
+                         plane_strain_modulus: float) -> float:
+    """Opening w(0) (m) at the centre of a crack −a < x < a in an infinite plate under the
+    symmetric net pressure p(|x|) (Pa) of :func:`crack_stress_intensity`:
+
+        w(0) = (4/(π E')) ∫_0^a p(s) ln((a + r)/(a − r)) ds,   r = sqrt(a² − s²)
+
+    (the opening of a pair of point loads ±s, integrated; Tada, Paris & Irwin 2000, p. 5.1),
+    i.e. (4 a/(π E')) ∫_0^{π/2} p(a sin θ) cos θ · 2 ln cot(θ/2) dθ. A uniform p gives
+    4 p a/E' (Sneddon)."""
+    e = _positive("plane_strain_modulus", plane_strain_modulus)
+    p, kinks = _symmetric_pressure(positions, net_pressure, half_length)
+    value = _piecewise_quad(lambda theta: p(half_length * math.sin(theta)) * math.cos(theta)
+                            * 2 * math.log(1 / math.tan(theta / 2)), kinks)
+    return 4 * half_length / (math.pi * e) * value
 
 
 # -------------------------------------------------------------------- hydraulic fracture (KGD)

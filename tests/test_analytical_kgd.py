@@ -362,3 +362,55 @@ def test_bad_toughness_and_vertex_choice():
     for extra in ({}, {"scaled_viscosity": MU_500CP, "scaled_toughness": KP}):
         with pytest.raises(ValueError, match="exactly one of scaled_viscosity"):
             kgd_leakoff_vertex(Q0, 1e-5, E, **extra)
+
+
+# ---------------------------------------------------------- crack of any symmetric pressure
+def test_crack_integrals_of_a_uniform_pressure_are_sneddons():
+    a, p = 0.15, 2e6
+    s = np.linspace(0.0, a, 7)
+    assert an.crack_stress_intensity(s, np.full(7, p), a) == pytest.approx(
+        p * math.sqrt(math.pi * a), rel=1e-12, abs=0)
+    assert an.crack_centre_opening(s, np.full(7, p), a, E) == pytest.approx(
+        float(an.sneddon_opening(0.0, a, p, E)), rel=1e-12, abs=0)
+    # one sample: held to the tip
+    assert an.crack_stress_intensity([0.0], [p], a) == pytest.approx(
+        p * math.sqrt(math.pi * a), rel=1e-12, abs=0)
+
+
+def test_crack_integrals_of_the_gegenbauer_pair():
+    """p = (3/2) P (1 − 2ξ²) opens the crack as (4 P a/E') (1 − ξ²)^{3/2} (the (1 − ξ²)^β pair
+    of the section's header with β = 3/2): w(0) = 4 P a/E' and K_I = 0; the samples'
+    linear interpolation converges at second order."""
+    a, P = 0.15, 2e6
+    errors = []
+    for n in (51, 101):
+        s = np.linspace(0.0, a, n)
+        p = 1.5 * P * (1 - 2 * (s / a) ** 2)
+        errors.append(an.crack_centre_opening(s, p, a, E) / (4 * P * a / E) - 1)
+        assert abs(an.crack_stress_intensity(s, p, a)) < 1e-3 * P * math.sqrt(math.pi * a)
+    assert abs(errors[1]) < 2e-4
+    assert 3.5 < errors[0] / errors[1] < 4.5
+
+
+def test_crack_integrals_of_the_transition_solution():
+    """The transition solution's pressure, sampled, gives back its toughness and its inlet
+    opening (independent of how the solution was built: Chebyshev pairs, collocation)."""
+    kp = 2.5 * (E**3 * MU_500CP * Q0) ** 0.25
+    sol = kgd_transition(E, kp, MU_500CP, Q0)
+    l = sol.half_length(T)
+    s = l * np.sin(np.linspace(0.0, math.pi / 2, 400))[:-1]  # dense at the tip
+    p = sol.net_pressure(s, T)
+    assert an.crack_stress_intensity(s, p, l) == pytest.approx(
+        kp / math.sqrt(32 / math.pi), rel=1e-3, abs=0)  # the log tip pressure cut: 3.3e-4
+    assert an.crack_centre_opening(s, p, l, E) == pytest.approx(
+        sol.inlet_opening(T), rel=1e-5, abs=0)
+
+
+@pytest.mark.parametrize("positions, pressure, match", [
+    ([0.0, 0.2], [1.0, 1.0], "positions must lie in"),
+    ([-0.01, 0.1], [1.0, 1.0], "positions must lie in"),
+    ([0.0, 0.1], [1.0], "one length"),
+])
+def test_crack_integrals_refuse_bad_samples(positions, pressure, match):
+    with pytest.raises(ValueError, match=match):
+        an.crack_stress_intensity(positions, pressure, 0.15)
