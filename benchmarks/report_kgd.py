@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from kgd import fluid_and_mesh
 from report import figure, measured, missing, pct, table
 
 NAME = "kgd"
@@ -42,25 +43,34 @@ def validation_section(res) -> str:
         f"**Set-up.** `{res['case']}` (the demo, `make demo`): one wing of a plane-strain "
         "fracture (the well on the symmetry line x = 0, its rate Q0/2; Q0 = 2e-7 m²/s is the "
         "total), E' = 56 GPa, K_IC = 1.70 MPa m^0.5, dry impermeable rock, an initial crack of "
-        "0.05 m holding fluid at 3 MPa, h = ℓ = 1 cm along the embedded crack line; the seed's "
-        "three fluids (`fluid.viscosity`). **Reference:** the self-similar toughness–viscosity "
-        "solution of K_m (`hfcoupled/analytical.py`), at the same fluid volume, with the "
-        "phase-field crack's toughness on the mesh K_eff = K_IC sqrt(1 + 3h/(8ℓ)) (Bourdin, "
-        "Francfort & Marigo 2008); errors are the largest over the second half of each run. "
-        "l is Γ_h's extent along the crack line, continued to where d falls to d_c. "
-        "**Tolerances** (issue #4): transition l 5 %, w(0) 10 %; K vertex (K_m ≥ 4) l 3 %, "
-        "w(0) and p(0) 5 %.\n")
+        "0.05 m holding fluid at 3 MPa, 120 s; the seed's three fluids (`fluid.viscosity`), "
+        "each on the demo's mesh (h = ℓ = 1 cm along the embedded crack line) and with ℓ and h "
+        "halved (`damage.length_scale`, `domain.refinements`). **Reference:** the "
+        "self-similar toughness–viscosity solution of K_m (`hfcoupled/analytical.py`), at the "
+        "same fluid volume, with the phase-field crack's toughness on the mesh K_eff = K_IC "
+        "sqrt(1 + 3h/(8ℓ)) (Bourdin, Francfort & Marigo 2008; the same on both meshes); "
+        "errors are the largest over the second half of each run. l is Γ_h's extent along "
+        "the crack line, continued to where d falls to d_c. **Tolerances** (issue #4): "
+        "transition l 5 %, w(0) 10 %; K vertex (K_m ≥ 4) l 3 %, w(0) and p(0) 5 %.\n")
     rows = []
     for r in res["runs"]:
-        e, n = r["max_relative_errors"], r.get("nominal_errors") or {}
+        e, n, lefm = r["max_relative_errors"], r.get("nominal_errors") or {}, r["lefm"]
         rows.append([r["name"], f"{r['K_m']:.2f} ({r['K_m_effective']:.2f})", r["regime"]]
                     + [pct(e[k], 1) for k, _ in QUANTITIES]
                     + [" / ".join(pct(n[k], 0) for k, _ in QUANTITIES) if n else "–",
+                       f"{lefm['K_I_over_K_eff']:.3f}", f"{lefm['inlet_opening_over_sharp']:.3f}",
                        f"{r['mass_balance_error_max']:.0e}", str(r["steps"]),
                        "yes" if r["passed"] else "**no**"])
-    out.append(table(["fluid", "K_m (K_eff)", "regime", "l", "w(0)", "p(0)",
-                      "nominal K_IC: l / w / p", "mass balance", "steps", "passed"], rows)
-               + "\n")
+    out.append(table(["fluid, mesh", "K_m (K_eff)", "regime", "l", "w(0)", "p(0)",
+                      "nominal K_IC: l / w / p", "K_I / K_eff", "w(0) / sharp", "mass balance",
+                      "steps", "passed"], rows) + "\n")
+    out.append(
+        "The last two columns check the final state against LEFM with its own pressure "
+        "(`lefm_check` in benchmarks/kgd.py, `crack_stress_intensity` and "
+        "`crack_centre_opening` in hfcoupled/analytical.py): K_I = 2 sqrt(l/π) ∫ p(s) ds / "
+        "sqrt(l² − s²), the stress intensity of the computed net pressure on a crack of the "
+        "measured half-length l, which LEFM says the crack grows at (K_eff); and the computed "
+        "w(0) over the opening of that sharp crack under that pressure.\n")
     p = res.get("parallel")
     if p is not None:
         out.append(f"On 2 ranks the {res['runs'][0]['name']} run's l(t) differs from the 1-rank "
@@ -73,64 +83,48 @@ def validation_section(res) -> str:
         "**Reading.** The seed reports K_m = 1.44, 2.15, 13.77 for these fluids with Q0 the "
         "total rate; we compute 1.42, 2.13, 13.6 (with Q0 per wing they would be 19 % larger). "
         "Against the nominal K_IC the errors are larger where toughness matters: the "
-        "phase-field crack on this mesh is tougher by sqrt(1 + 3h/(8ℓ)) = 1.17.\n")
-    tough = max(res["runs"], key=lambda r: r["K_m"])
-    if "tip" in tough:
-        t = tough["tip"]
-        k_eff = 1.70e6 * tough["toughness_factor"]
-        out.append(
-            f"**The toughness-dominated runs fail, and why.** The fluid now fills the fracture "
-            f"to its tip: Γ_h's tips follow the damage to where d falls to d_c "
-            f"(`fracture.tip_points`; before, Γ_h ended at its last vertex with d ≥ d_c, up "
-            f"to an edge short of it, and the fluid left a dry zone there). In the "
-            f"{tough['name']} run's final state, l = {t['half_length_m']:.4f} m and Γ_h "
-            f"reaches {t['gamma_extent_m']:.4f} m; the stress intensity of the uniform net "
-            f"pressure p(0) on the crack, p sqrt(π l), is {t['K_wet_tip'] / 1e6:.3f} MPa m^0.5 "
-            f"against K_eff = {k_eff / 1e6:.3f}: the crack grows at a toughness about "
-            f"{t['K_wet_tip'] / k_eff - 1:.0%} above the phase-field's K_eff, so its pressure "
-            "is too high and it is too short. The excess shrinks with ℓ: at ℓ = h = 2.5 mm "
-            "(l/ℓ ≈ 40) p(0) was 24 % above the reference at t = 19 s against 40 % at "
-            "ℓ = 1 cm (measured by hand, git 6426ba8). It is not the band's width (across the "
-            "grown band the AT1 crack-length functional per unit length is 1.38, the mesh "
-            "factor 1 + 3h/(8ℓ) = 1.375), nor the split (`damage.split = spectral`: the "
-            "initial crack held 6.9 MPa without growing). It is the pressure's work on the "
-            "band's cap ahead of the tip, which the face load to Γ_h's end vertex leaves out "
-            "(next paragraph).\n")
+        "phase-field crack on these meshes is tougher by sqrt(1 + 3h/(8ℓ)) = 1.17.\n")
+    lefm = [r["lefm"] for r in res["runs"]]
+    k_lo, k_hi = (f(x["K_I_over_K_eff"] for x in lefm) for f in (min, max))
+    w_lo, w_hi = (f(x["inlet_opening_over_sharp"] for x in lefm) for f in (min, max))
     out.append(
-        "**The band's caps: `fracture.tip_load = \"caps\"`.** In the variational "
-        "formulation (Bourdin, Chukwudozie & Yoshioka 2012) the opening volume −∫ u·∇d and "
-        "the pressure's work count the band's cap ahead of a tip too; the Griffith benchmark's "
-        "crack, loaded so, breaks down within 3 % of LEFM. With `caps` the tip vertex's "
-        "shares take the cap: its opening volume is stored fluid and the pressure works on it "
-        "(the load is the work conjugate of the stored volume, so the staggering converges; "
-        "the flow's aperture stays without the cap). Measured by hand with the code "
-        "of this table on its cases (1 rank, backward Euler, Δt ≤ 2 s), largest errors over the "
-        "second half, l / w(0) / p(0):\n\n"
-        "| fluid | faces (the default) | caps |\n|---|---|---|\n"
-        "| 500 cP | 3.6 / 4.5 / 2.9 % | 7.3 / 8.4 / 6.8 % |\n"
-        "| 100 cP | 6.1 / 10.3 / 24.6 % | 6.3 / 7.5 / 7.4 % |\n"
-        "| 0.06 cP | 14.4 / 11.1 / 37.2 % | 5.1 / 7.2 / 9.8 % |\n\n"
-        "With caps the water crack grows at K_eff (p(0) within 3 % but in one stick phase, "
-        "+9.8 %), but the viscous cracks run 5–7 % long with w(0) 7–8 % low: the cap is "
-        "loaded with the tip vertex's pressure, and the near-tip pressure drop of a viscous "
-        "crack (down to suction within the tip region) is not resolved by the P1 pressure on "
-        "an h = ℓ = 1 cm Γ_h. That error depends on the step: the 500 cP crack with caps is "
-        "6.5 % long at Δt ≤ 2 s, 3–6 % (stick-slip of the one-cell growth) at Δt ≤ 0.5 s with "
-        "backward Euler, and 4–6 % with BDF2 at Δt ≤ 2 or 1 s; at ℓ = h = 5 mm (Δt ≤ 2 s) "
-        "5.7 %. So `faces` stays the default, and `caps` is the choice for "
-        "toughness-dominated growth.\n")
+        "**The tip load against LEFM.** The fluid's volume and pressure count the band's cap "
+        "ahead of each tip of Γ_h, where d falls from d_c to 0 (`fracture.tip_load = "
+        "\"caps\"`, the default), as the variational formulation's opening volume −∫ u·∇d "
+        "and pressure work do (Bourdin, Chukwudozie & Yoshioka 2012; hfcoupled/fracture.py, "
+        f"\"Caps\"). The cracks above grow at K_I = {k_lo:.3f}–{k_hi:.3f} K_eff, in every "
+        "regime and on both meshes. Ending the load and the stored volume at Γ_h's tip "
+        "vertices (`\"faces\"`, the default until this version) they grew at 1.24 K_eff "
+        "(500 cP) and 1.16 K_eff (0.06 cP) over 40 s on the demo's mesh (measured by hand, "
+        "git 3fb39d9): the pressure's missing work on the caps was made up by a higher "
+        "pressure, and the 500 cP run met the reference over 40 s (l 3.6 %) only by a "
+        "cancellation of that excess against the error below.\n")
+    fluids = {}
+    for r in res["runs"]:
+        fluids.setdefault(fluid_and_mesh(r["name"])[0], []).append(r)
+    pairs = "; ".join(
+        f"{fluid} " + " → ".join(" / ".join(pct(r["max_relative_errors"][k], 1)
+                                           for k, _ in QUANTITIES) for r in runs)
+        for fluid, runs in fluids.items())
+    resolutions = " → ".join(fluid_and_mesh(r["name"])[1] for r in next(iter(fluids.values())))
     out.append(
-        "**Fixed: the fluid's start-of-step volumes on a Γ_h rebuilt within the step.** "
-        "When the crack grew within a step, the fluid of the step's start was shared out "
-        "along the new Γ_h as the current iterate's opening, i.e. as at the step's end: the "
-        "step's new opening at the tips was filled without a flow there. Now it is shared as "
-        "the opening of the step's start state. Its effect here is small (500 cP: l / w(0) / "
-        "p(0) from 4.1 / 5.8 / 4.2 % to 3.6 / 4.5 / 2.9 %; the final l unchanged to 3 "
-        "digits). What remains: the cracks' growth depends too little on the viscosity. At "
-        "t = 40 s the 500 cP and 0.06 cP cracks reach l = 0.147 and 0.153 m against 0.144 "
-        "and 0.172 m in the references (with caps 0.152 and 0.173 m): with faces the "
-        "excess toughness holds the water crack back, with caps the viscous crack is not "
-        "held back enough.\n")
+        "**Resolution.** From "
+        f"{resolutions} (l/ℓ doubled; l / w(0) / p(0)): {pairs}. The inlet opening is "
+        f"{1 - w_hi:.1%}–{1 - w_lo:.1%} below the sharp crack's of the same l and pressure "
+        "(the last column), and the tip advances in bursts of a cell or two (stick-slip, "
+        "largest for the toughness-dominated crack: the errors above are its peaks; the "
+        "figure shows them). Measured by hand with this version's code (500 cP): over 40 s "
+        "(l/ℓ ≤ 15) the errors were 7.3 / 8.4 / 6.8 % at h = ℓ = 1 cm and 5.6 / 6.8 / 6.8 % "
+        "at h = ℓ/2 (K_I = 0.998 K_eff): at that l/ℓ halving h alone changes little, and no "
+        "mesh met the tolerances, hence the demo's 120 s. w(0) and p(0) approach the "
+        "reference as l/ℓ grows; the band's tip region (about 2ℓ) holds the fluid at the tip "
+        "vertex's pressure where the reference's drops to suction within the last few per "
+        "cent of l. l does less: the 500 cP crack stays 3–5 % long on both meshes, and it is "
+        "that long (the energy it dissipated, over G_c,eff, is 0.303 m with ℓ = 5 mm, its "
+        "measured l 0.297 m). Open; a candidate: the cracks leave the embedded line by a row "
+        "of vertices (on the demo's mesh half of Γ_h's vertices, up to 1.6 cm off), and where "
+        "Γ_h steps between rows its aperture dips (ℓ = 5 mm: 25 µm at a vertex between 42 "
+        "and 35 µm), so that the fluid there fills less than the band opens.\n")
     out.append(
         "Not yet verified here: the M vertex (K_m ≤ 0.5: its net pressure near the well exceeds "
         "the AT1 strength unless l/ℓ ≳ 100), the power-law and Carter leak-off cases.\n")

@@ -297,15 +297,14 @@ def _keys() -> list[Key]:
           "500/100/0.06 cP: l 4.6/8.6/15.9 % off with it, 4.1/7.5/14.7 % without; but the "
           "100 cP w(0) and p(0) 10.1/23.7 % without, 7.7/17.9 % with).",
           _nonnegative),
-        K("fracture.tip_load", str, "faces", "-", " | ".join(TIP_LOADS),
-          "Where the fluid's volume and pressure end at a tip of the lubrication mesh. faces: "
-          "at its end vertex (the band's d_c point). caps: over the damage band's cap ahead of "
-          "it too, as in the variational phase-field formulation (the cap's opening volume is "
-          "stored fluid and the pressure works on it; the flow's aperture stays without it: "
-          "hfcoupled/fracture.py, Caps). KGD at h = ℓ, l/w(0)/p(0) off the transition "
-          "solution over the second half: water (K_m = 13.6) 14.4/11.1/37.2 % with faces, "
-          "5.1/7.2/9.8 % with caps; 100 cP (K_m = 2.13) 6.1/10.3/24.6 % and 6.3/7.5/7.4 %; "
-          "500 cP (K_m = 1.42) 3.6/4.5/2.9 % and 7.3/8.4/6.8 % (docs/validation.md).",
+        K("fracture.tip_load", str, "caps", "-", " | ".join(TIP_LOADS),
+          "Where the fluid's volume and pressure end at a tip of the lubrication mesh. caps: "
+          "over the damage band's cap ahead of its end vertex too, as in the variational "
+          "phase-field formulation (the cap's opening volume is stored fluid and the pressure "
+          "works on it; the flow's aperture stays without it: hfcoupled/fracture.py, Caps). "
+          "faces: at its end vertex (the band's d_c point). With faces the KGD cracks grow at "
+          "a stress intensity 16-24 % above the band's toughness, with caps within 2 % of it "
+          "(benchmarks/kgd.py, docs/validation.md).",
           choices=TIP_LOADS),
         K("leakoff.model", str, _REQUIRED, "-", " | ".join(LEAKOFF_MODELS),
           "Fluid loss from the fracture (per unit length, both faces): none; "

@@ -392,7 +392,7 @@ class HydraulicFracture(Poroelasticity):
     def __init__(self, domain, rock, sides, *, fluid: Fluid, leakoff: Leakoff,
                  wells: list[Well], min_aperture: float, ridge_threshold: float,
                  reach: float, tip_radius: float, smoothing: float = 0.0,
-                 tip_load: str = "faces",
+                 tip_load: str = "caps",
                  core: float = 0.0, core_margin: float = 0.0,
                  initial_fracture_pressure: float = 0.0, initial_age: float = 0.0,
                  pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),

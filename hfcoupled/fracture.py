@@ -62,19 +62,20 @@ Caps: stored volume and load (``caps``, config fracture.tip_load = "caps")
 Past a tip (an end vertex of Γ_h) the band goes on: its cap, where d falls from d_c to 0.
 The diffuse crack's opening volume −∫ u·∇d counts the cap too (∇d runs along the crack there,
 and (u − ū)·∇d is the stretch along it), and so does the pressure's work in the variational
-formulation (Bourdin, Chukwudozie & Yoshioka 2012). Loaded only up to their end vertices,
-the KGD cracks driven by water broke down and grew at a K = p sqrt(π l) 16–27 % above the
-band's toughness (h = ℓ). With ``caps`` the shares P̃ give the bulk ahead of a tip (within
+formulation (Bourdin, Chukwudozie & Yoshioka 2012). Loaded only up to their end vertices
+(``faces``), the KGD cracks grew at a stress intensity of their own pressure 16–24 % above the
+band's toughness (h = ℓ), with ``caps`` (the default) within 2 % of it, from water to
+500 cP (benchmarks/kgd.py, lefm_check). With ``caps`` the shares P̃ give the bulk ahead of a tip (within
 ``reach``) all to the tip vertex, and with them the same construction gives Ã: the stored
 volume L_i w̃_i = (M_Γ Ã u)_i (the fluid's, so that it fills the cap too). The mobility keeps
 w = A u (shares P, without the caps): at a tip vertex w̃ also holds the cap's stretch (about
 twice w there), volume but not a channel the fluid flows along. A and Ã differ only at the
 tip vertices, where Ã's scale s_i is 1 (the cap's volume is the band's own; s_i there, up to
-1/d_c, corrects the share of a band that ends). Without ``caps`` (the default), Ã = A: the
-stored volume, the load and the damage's drive end at the tip vertex. (With caps the KGD
-cracks driven by water grow at the band's toughness, but the viscous ones run 5–7 % long at
-h = ℓ: the cap is pressed with the tip vertex's pressure, while the pressure of a viscous
-crack drops steeply within its tip region. docs/validation.md, KGD.)
+1/d_c, corrects the share of a band that ends). Without ``caps``, Ã = A: the stored volume,
+the load and the damage's drive end at the tip vertex. (With caps a viscous KGD crack still
+runs about 5 % long, its pressure 5–7 % low, until l/ℓ ≳ 20–30: the band's tip region is
+not the viscous tip's, whose pressure drops to suction within the last few per cent of l.
+docs/validation.md, KGD.)
 
 The pressure on the crack faces is the transpose: the virtual work Σ_i L_i p_i δw̃_i is the
 nodal force (M_Γ Ã)ᵀ p on u, a smooth distribution of ∫ p_ext (−δu·∇d) dx kind (p_ext = P̃ (s̃

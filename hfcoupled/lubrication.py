@@ -35,7 +35,7 @@ a_2 X^{n−1} = −Δt F^{n+1} (a_0 + a_1 + a_2 = 0, F the flux term) reads
 exact integrals over the steps, so this is BDF2 for them too (exact for a constant rate, and
 for the coupled leak's Δt λ_L L_i (p_f − p̄_m) when the pressures are steady); Σ_i ΔX_i = 0
 in every step keeps the balance exact. ΔX^n is carried onto a rebuilt Γ_h with its sum
-(:meth:`LubricationMesh.carried`). (With fracture.tip_load = "caps" the KGD demo's 500 cP
+(:meth:`LubricationMesh.carried`). (Over 40 s, with the band's caps, the KGD demo's 500 cP
 crack ran 6.5 % long at Δt ≤ 2 s and 3–6 % at Δt ≤ 0.5 s with backward Euler, but 6.4 % and
 6.3 % at Δt ≤ 2 and 1 s with BDF2: that dependence on the step is not the flow's time error
 alone.)

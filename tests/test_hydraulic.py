@@ -111,15 +111,16 @@ def directional_errors(table, rng, relative=1e-6):
                                         "fluid__consistency": 0.05},
                                    {"leakoff__model": "coupled", "leakoff__coefficient": 1e-9,
                                     "rock__permeability": 1e-15},
-                                   {"fracture__tip_load": "caps"},
+                                   {"fracture__tip_load": "faces"},
                                    {"time__scheme": "bdf2", "leakoff__model": "coupled",
                                     "leakoff__coefficient": 1e-9, "rock__permeability": 1e-15,
                                     "fracture__tip_load": "caps"}])
 def test_monolithic_jacobian_is_exact(fluid):
     """Measured at most 6e-8 for perturbations of 1e-8 of the state (seeds 0–7, each fluid):
     round-off of the differences. A missing block (the aperture's dependence of the flow
-    term, the face load) is O(1); with fracture.tip_load = caps, the storage of the band's cap
-    at the tips alone, 2.6e-4. Coupled
+    term, the face load) is O(1); with fracture.tip_load = caps (the default; faces: the load
+    and storage ending at Γ_h's tips), the storage of the band's cap at the tips alone, 2.6e-4.
+    Coupled
     leak-off (λ_L = 1e-9 m/(Pa s): about a tenth of the step's storage): without its p_f diagonal
     3e-2 (p_f direction), its ∂R_f/∂p_m 1e-3 and its ∂R_biot/∂p_m 3e-4 (p_m direction), its
     ∂R_biot/∂p_f 7e-3 (p_f direction).
@@ -137,14 +138,14 @@ def test_monolithic_jacobian_is_exact(fluid):
                                        "leakoff__carter_coefficient": 1e-6,
                                        "leakoff__initial_crack_age": 2e-3},
                                       {"leakoff__model": "coupled",
-                                       "rock__permeability": 1e-15},
+                                       "rock__permeability": 1e-15, "fracture__tip_load": "faces"},
                                       {"leakoff__model": "coupled", "time__scheme": "bdf2",
                                        "rock__permeability": 1e-15,
                                        "fracture__tip_load": "caps"}])
 def test_injection_conserves_the_fluid_mass(leakoff):
     """Coupled: λ_L its default 2 k/(μ b) (8.6e-11 m/(Pa s)); the volumes are booked exactly
-    (measured mass balance 1e-14), with BDF2 and the caps' storage too (BDF2's step
-    increments sum to zero)."""
+    (measured mass balance 1e-14), with BDF2 and the caps' storage (the default tip load) too
+    (BDF2's step increments sum to zero), and with the faces' (fracture.tip_load = faces)."""
     result = hfcoupled.run(config.from_dict(plate(**leakoff)), quiet=True)
     ts = result.timeseries
     assert ts.column("time")[-1] == pytest.approx(3e-3, rel=1e-12)

@@ -1,18 +1,21 @@
-"""The KGD verification at the demo's resolution (hfcoupled.verification.KGDVerification): the
-coarse version of benchmarks/kgd.py, which runs the same case and two more fluids.
+"""The KGD verification, coarse (hfcoupled.verification.KGDVerification and LEFM): the short
+version of `make demo`'s case, whose full run benchmarks/kgd.py verifies at its tolerances.
 
-`make demo`'s case, demos/kgd.toml: one wing (the well on the symmetry line x = 0), the seed's
-500 cP transition case (E' = 56 GPa, K_IC = 1.70 MPa m^0.5, Q0 = 2e-7 m²/s total, K_m = 1.42),
-h = ℓ = 1 cm along the embedded crack line, 40 s: l grows from 0.06 to 0.15 m. Measured (1 rank,
-23 steps, about 2 min on a shared core): over the second half, against the transition
-solution at the mesh's toughness K_eff = K_IC sqrt(1 + 3h/(8ℓ)), l 3.6 %, w(0) 4.5 %,
-p(0) 2.9 %. The verification's own tolerances (issue #4's for the transition: l 5 %, w(0)
-10 %) must hold, and p(0) is held to 10 %.
+demos/kgd.toml: one wing (the well on the symmetry line x = 0), the seed's 500 cP transition
+case (E' = 56 GPa, K_IC = 1.70 MPa m^0.5, Q0 = 2e-7 m²/s total, K_m = 1.42), h = ℓ = 1 cm along
+the embedded crack line, here over 40 s instead of the demo's 120 s: l grows from 0.06 to
+0.15 m, l/ℓ <= 15. Two checks:
 
-(Until Γ_h's tips followed the damage to its d_c points (fracture.tip_points), this test ran a
-mesh twice as coarse, h = ℓ = 2 cm over 80 s: with the fluid reaching the tip, l there is 6.1 %
-long, outside the issue's 5 %. On this mesh the 100 cP case has l 6.1 % and the 0.06 cP case
-l 14.4 %, or 6.3 % and 5.1 % with fracture.tip_load = "caps": docs/validation.md.)
+* LEFM: the stress intensity of the final computed pressure on a crack of the measured l
+  (analytical.crack_stress_intensity) is the band's toughness K_eff = K_IC sqrt(1 + 3h/(8ℓ))
+  within 3 %: the crack grows at the right toughness (measured 0.994 K_eff, 1 rank; with
+  fracture.tip_load = "faces", the face load ending at Γ_h's tips, 1.24 K_eff).
+* Against the transition solution at K_eff, over the second half: l, w(0) and p(0) within
+  10 % (measured 7.3, 8.4, 6.8 %). Not the issue's l 5 %: at l/ℓ <= 15 the band's tip region
+  is as large as the viscous tip's, where the reference's pressure drops to suction; the
+  demo's 120 s (l/ℓ 20-30) and benchmarks/kgd.py (also at ℓ = h = 5 mm) meet it
+  (docs/validation.md, KGD). (faces met it over 40 s, by a cancellation of its excess
+  toughness against that error.)
 """
 
 from pathlib import Path
@@ -21,7 +24,7 @@ import numpy as np
 import pytest
 
 import hfcoupled
-from hfcoupled import config
+from hfcoupled import analytical, config
 
 DEMO = Path(__file__).resolve().parents[1] / "demos" / "kgd.toml"
 #: the demo takes about 3 min on 2 ranks of a 2-core machine, past pytest-timeout's default
@@ -30,7 +33,18 @@ pytestmark = pytest.mark.timeout(600)
 
 @pytest.fixture(scope="module")
 def transition():
-    return hfcoupled.run(config.load(DEMO, ["output.plots=false"]), quiet=True)
+    return hfcoupled.run(config.load(DEMO, ["output.plots=false", "time.end=40"]), quiet=True)
+
+
+def test_the_kgd_demo_grows_at_the_bands_toughness(transition):
+    summary = transition.summary["verification"]
+    fracture = transition.fracture
+    length = summary["final"]["half_length"]
+    along = np.clip([x for x, _ in fracture["vertices"]], 0.0, length)  # the well at x = 0
+    k_i = analytical.crack_stress_intensity(along, fracture["fracture_pressure"], length)
+    k_eff = 1.70e6 * summary["toughness_factor"]
+    assert summary["toughness_factor"] == pytest.approx((1 + 3 / 8) ** 0.5, rel=1e-12)
+    assert k_i == pytest.approx(k_eff, rel=0.03)
 
 
 def test_the_kgd_demo_follows_the_transition_solution(transition):
@@ -39,8 +53,7 @@ def test_the_kgd_demo_follows_the_transition_solution(transition):
     assert summary["dimensionless_toughness_K_m"] == pytest.approx(1.424, abs=1e-3)
     assert summary["total_rate_m2_per_s"] == pytest.approx(2e-7, rel=1e-12)  # 2 × the wing's
     errors = summary["max_relative_errors"]
-    assert summary["passed"], errors             # l within 5 %, w(0) within 10 %
-    assert errors["inlet_net_pressure"] < 0.10
+    assert max(errors.values()) < 0.10, errors       # l, w(0), p(0): coarse (docstring)
     assert summary["final"]["half_length"] > 0.12  # it grew: from 0.06 m (the cored crack)
 
 
