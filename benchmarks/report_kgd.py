@@ -15,7 +15,26 @@ def _met(check: dict) -> str:
     return "yes" if check["passed"] else "**no**"
 
 
+def current(res):
+    """The results, or None if there are none or they predate this report (no LEFM check
+    in their runs: written by an older benchmarks/kgd.py), so that they are rerun, not
+    described by text that is not theirs."""
+    if res is None or any("lefm" not in r for r in res["runs"]):
+        return None
+    return res
+
+
+def _absent(res) -> str:
+    """The text for no (current) results."""
+    if res is None:
+        return missing(NAME)
+    return ("*Out of date:* the stored results (benchmarks/results/kgd.json) were written by "
+            "an older benchmarks/kgd.py (before the caps default and the LEFM check); "
+            "`.venv/bin/python benchmarks/kgd.py --jobs 2` (or `make bench`) rewrites them.\n")
+
+
 def summary_rows(res) -> list[list[str]]:
+    res = current(res)
     if res is None:
         return []
     rows = []
@@ -37,8 +56,8 @@ def summary_rows(res) -> list[list[str]]:
 
 def validation_section(res) -> str:
     out = [TITLE]
-    if res is None:
-        return "\n".join(out) + missing(NAME)
+    if current(res) is None:
+        return "\n".join(out) + _absent(res)
     out.append(
         f"**Set-up.** `{res['case']}` (the demo, `make demo`): one wing of a plane-strain "
         "fracture (the well on the symmetry line x = 0, its rate Q0/2; Q0 = 2e-7 m²/s is the "
@@ -134,8 +153,8 @@ def validation_section(res) -> str:
 
 def performance_section(res) -> str:
     out = ["## KGD demo: run time and cost split\n"]
-    if res is None:
-        return "\n".join(out) + missing(NAME)
+    if current(res) is None:
+        return "\n".join(out) + _absent(res)
     rows = []
     for r in [res["runs"][0]] + ([res["parallel"]] if res.get("parallel") else []):
         c = r["columns"]
