@@ -308,7 +308,10 @@ def _keys() -> list[Key]:
           choices=TIP_LOADS),
         K("leakoff.model", str, _REQUIRED, "-", " | ".join(LEAKOFF_MODELS),
           "Fluid loss from the fracture (per unit length, both faces): none; "
-          "carter: 2 C_L/sqrt(t − t_0) (t_0: when the fracture reached the point), lost; "
+          "carter: 2 C_L/sqrt(t − t_0) (t_0: when the fracture reached the point), lost, but "
+          "never more in a step than 1/1.1 of the fluid that reaches a point of the fracture "
+          "(a limiter, acting where the fracture holds less than a fifth of the step's Carter "
+          "volume: at the vertices it has just reached; hfcoupled/lubrication.py); "
           "coupled: λ_L (p_f − p_m), p_m the matrix pore pressure next to the fracture, into "
           "the matrix as a source of its mass balance (docs: hfcoupled/coupling.py). "
           "Default: coupled where the fluid flows (fracture.flow = lubrication), else none.",
@@ -322,7 +325,7 @@ def _keys() -> list[Key]:
           "the nearest well was reached at t_0 = −T (1 − (s/s_max)²), s_max that distance of "
           "the initial fractures' farthest point (one s_max for all of them). With T = 0 the "
           "whole initial crack is reached at t = 0 and leaks 2 C_L/sqrt(t) per face, without "
-          "bound at the start (more than it holds unless C_L is small). The leak-off vertex's "
+          "bound at the start (the limiter keeps it from losing more than it holds). The leak-off vertex's "
           "l(T) = Q0 sqrt(T)/(2π C_L) = s_max makes the history that vertex's.", _nonnegative),
         K("leakoff.coefficient", float, _REQUIRED, "m/(Pa s)", ">= 0",
           "coupled: λ_L, the flux out of both faces together (m²/s per m of fracture) per Pa "

@@ -20,7 +20,18 @@ i at t_n (L_i w̃_i of the last step, carried over when Γ_h is rebuilt), the in
 exact integral of the rate schedule over the step, and leak_i the volume leaked in the step:
 - Carter: q_L = 2 C_L / sqrt(t − t_0,i) (C_L per face, two faces; t_0,i the arrival of the
   fracture at vertex i), integrated exactly: leak_i = 4 C_L L_i (sqrt(t_{n+1} − t_0) −
-  sqrt(t_n − t_0)).
+  sqrt(t_n − t_0)), limited by the fluid that reaches the vertex: leak_i = c_i φ(V_i/(δ c_i)),
+  c_i that Carter volume, V_i the stored volume at the step's end, φ(x) = x⁺/(1 + (x⁺)^q)^{1/q}
+  a smooth min(x⁺, 1), δ = 0.1, q = 8 (CARTER_LIMITER_*). Where V_i > 2δ c_i it is Carter's
+  (within 0.05 %); below, leak_i ≤ V_i/δ, so a vertex loses at most 1/(1 + δ) of the fluid
+  that reaches it in the step (what it held plus what flowed in) and keeps the rest. That
+  bites at the vertices Γ_h has just reached, in their first step: unlimited, such a vertex
+  loses 4 C_L L_i sqrt(Δt/2), more than the thin tip lets flow in within the step when Δt is
+  small (C_L = 7.7e-5 m/s^0.5, h = 1 cm, Δt = 0.02 s: 3e-7 m² against about 1e-7 m² held);
+  the pressure there fell without bound, Newton failed at every cut-back (c_i ∝ sqrt(Δt):
+  cutting made it worse) and a Carter crack never got past breakdown (demos/kgd_leakoff.toml:
+  t = 0.017 s after 15 min). The limiter's ∂leak_i/∂V_i enters the Jacobian
+  (:meth:`ReynoldsFlow.leak_volume_derivative`).
 - Coupled: q_L = λ_L (p_f − p̄_m) through both faces together (λ_L in m/(Pa s)), backward
   Euler and implicit in both pressures: leak_i = Δt λ_L L_i (p_f,i − p̄_m,i), p̄_m,i the
   matrix pore pressure next to vertex i (its band mean, given by the coupling:
@@ -77,6 +88,9 @@ RHEOLOGIES = ("newtonian", "power_law")
 #: |∂p/∂s| regularisation of the power-law mobility (Pa/m): k stays finite and positive
 #: where the pressure is flat (n < 1 makes k vanish like |∂p/∂s|^{1/n − 1})
 GRADIENT_FLOOR = 1.0
+#: δ and q of the Carter leak's limiter φ(V/(δ c)), φ(x) = x/(1 + x^q)^{1/q} (module docstring)
+CARTER_LIMITER_FRACTION = 0.1
+CARTER_LIMITER_EXPONENT = 8
 
 
 @dataclass(frozen=True)
@@ -191,11 +205,34 @@ class ReynoldsFlow:
             return self.leak_conductance(t_new - t_old) * (self.pressure.x.array[:n]
                                                            - matrix_pressure)
         if self.leakoff.model == "carter" and self.leakoff.carter_coefficient > 0:
-            start = self.arrival[:n]
-            root = np.sqrt(np.maximum(t_new - start, 0.0)) - np.sqrt(
-                np.maximum(t_old - start, 0.0))
-            return 4 * self.leakoff.carter_coefficient * self.lumped * root
+            return self._carter(t_old, t_new)[0]
         return np.zeros(n)
+
+    def leak_volume_derivative(self, t_old: float, t_new: float) -> np.ndarray:
+        """∂leak_i/∂V_i (dimensionless) at the owned vertices, V_i the stored volume: the
+        Carter leak's limiter (module docstring); 0 for the other models."""
+        if self.leakoff.model == "carter" and self.leakoff.carter_coefficient > 0:
+            return self._carter(t_old, t_new)[1]
+        return np.zeros(self.owned)
+
+    def _carter(self, t_old: float, t_new: float) -> tuple[np.ndarray, np.ndarray]:
+        """(leak_i, ∂leak_i/∂V_i) of Carter's law over [t_old, t_new], limited (module
+        docstring): leak_i = c_i φ(V_i/(δ c_i)), c_i = 4 C_L L_i (sqrt(t_new − t_0) −
+        sqrt(t_old − t_0)), V_i the stored volume."""
+        n = self.owned
+        start = self.arrival[:n]
+        root = np.sqrt(np.maximum(t_new - start, 0.0)) - np.sqrt(
+            np.maximum(t_old - start, 0.0))
+        carter = 4 * self.leakoff.carter_coefficient * self.lumped * root
+        volume = np.maximum(self.volume(), 0.0)
+        leak, slope = np.zeros(n), np.zeros(n)
+        on = carter > 0
+        delta, q = CARTER_LIMITER_FRACTION, CARTER_LIMITER_EXPONENT
+        r = volume[on] / (delta * carter[on])
+        base = 1.0 + r ** q
+        leak[on] = carter[on] * r * base ** (-1.0 / q)
+        slope[on] = base ** (-1.0 / q - 1.0) * (volume[on] > 0) / delta
+        return leak, slope
 
     def leak_conductance(self, dt: float) -> np.ndarray:
         """Δt λ_L L_i (m²/Pa) at the owned vertices: ∂leak_i/∂p_f,i = −∂leak_i/∂p̄_m,i of the

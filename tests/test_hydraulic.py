@@ -114,7 +114,9 @@ def directional_errors(table, rng, relative=1e-6):
                                    {"fracture__tip_load": "faces"},
                                    {"time__scheme": "bdf2", "leakoff__model": "coupled",
                                     "leakoff__coefficient": 1e-9, "rock__permeability": 1e-15,
-                                    "fracture__tip_load": "caps"}])
+                                    "fracture__tip_load": "caps"},
+                                   {"leakoff__model": "carter",
+                                    "leakoff__carter_coefficient": 1e-3}])
 def test_monolithic_jacobian_is_exact(fluid):
     """Measured at most 6e-8 for perturbations of 1e-8 of the state (seeds 0–7, each fluid):
     round-off of the differences. A missing block (the aperture's dependence of the flow
@@ -127,7 +129,9 @@ def test_monolithic_jacobian_is_exact(fluid):
     Perturbations of 1e-6 cross a kink of the damage's energy split for some seeds (3e-4 to
     9e-3 in the (u, p_m) and mixed directions; seed 7 gives 3.4e-3 at 1e-6, 1.1e-3 at 1e-7,
     3e-9 at 1e-8): a kink, not a missing term. BDF2 (θ = Δt/a_0, after a step of 2 Δt): Δt
-    in place of θ in the flow's aperture block gives 1.1e-5."""
+    in place of θ in the flow's aperture block gives 1.1e-5. Carter leak-off with C_L = 1e-3
+    m/s^0.5, where the limiter acts at every vertex (∂leak/∂V from 6 to 10): 1.7e-7; without
+    its rows of the storage block, 1.1e-2 (p_f direction)."""
     errors = directional_errors(plate(**fluid), np.random.default_rng(7), relative=1e-8)
     assert max(errors) < 1e-6
 

@@ -63,3 +63,25 @@ def test_the_kgd_demo_conserves_the_fluid_and_grows_steadily(transition):
     length = ts.column("half_length")
     assert np.all(np.diff(length) >= -0.01 * length[1:])          # l(t) does not shrink
     assert np.array_equal(ts.column("cutbacks"), np.zeros(len(length)))
+
+
+LEAKOFF = DEMO.with_name("kgd_leakoff.toml")
+
+
+def test_a_carter_crack_grows_past_breakdown():
+    """demos/kgd_leakoff.toml over its first 1.6 s: the initial crack breaks down and grows
+    while it loses most of its fluid to Carter's leak-off. Before the leak was limited by the
+    volume a vertex holds (hfcoupled/lubrication.py), the first vertex Γ_h reached lost more
+    than it held and every step failed: Δt fell to 1e-3 s and the run stood at t = 0.017 s
+    after 15 min (measured by hand, 1 rank, with μ = 1e-3 Pa s); with the limiter Γ_h
+    grows from 0.060 to 0.091 m at t = 1.40 s, the same on 1 and 2 ranks, and the full 60 s
+    run follows the limit solution (benchmarks/kgd_leakoff.py)."""
+    run = hfcoupled.run(config.load(LEAKOFF, ["output.plots=false", "time.end=1.6"]),
+                        quiet=True)
+    ts = run.timeseries
+    assert ts.column("time")[-1] == pytest.approx(1.6, rel=1e-9)
+    assert np.abs(ts.column("mass_balance_error")).max() < 1e-3   # issue #4: every step
+    length = ts.column("fracture_length")
+    assert length[-1] > length[0] + 0.02                           # two cells past breakdown
+    leaked, injected = ts.column("leaked_volume"), ts.column("injected_volume")
+    assert leaked[-1] > 0.8 * injected[-1]                          # leak-off dominated
