@@ -12,8 +12,15 @@ crack (d = 1 on the rows of vertices next to its line too) is a plateau of d on 
 row is equally short, and a path drawn along its edge row, where the aperture's shares see
 half the band, pinched the flow (seen in a KGD run: 85 MPa at the well against 8 MPa);
 d̃ is highest on the plateau's middle row.
-A tip is a vertex whose path length from the sources is the largest within a radius r_tip (a local
-maximum of the distance along the band: the far ends of the band and of its branches). Paths
+A tip is a vertex that lies farther from the source its path starts at than any other within a
+radius r_tip (a local maximum of the distance from the source: the far ends of the band and of
+its branches). The straight distance, not the path's length: a path that zig-zags across the
+band's rows is longer than one along a row, so with the path length a vertex a row off the line,
+short of the crack's end, was taken for the tip where the band steps (a KGD run: the tip at
+x = 0.0562 m, 1 cm off the line, path 0.0617 m, rather than the vertex at x = 0.06 m on it, d = 1,
+path 0.06 m); Γ_h, grown past it within each time step, lost that end at every step's fresh
+extraction, and the crack's measured length, its inlet pressure and opening jumped by a cell
+from step to step. Paths
 from several wells, branches and junctions (a vertex shared by three edges) follow from the
 union. The damaged set is small; it is gathered on rank 0 (scipy.sparse.csgraph), and the chosen
 edges (pairs of global damage-dof numbers, one per mesh vertex) are broadcast.
@@ -262,16 +269,19 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius,
     starts = np.unique(source_vertices[source_vertices >= 0])
     if len(starts) == 0:
         return empty
-    _, predecessors, _ = dijkstra(graph(weights), indices=starts, min_only=True,
-                                  return_predecessors=True)
-    along = dijkstra(graph(lengths), indices=starts, min_only=True)
-    reached = np.flatnonzero(np.isfinite(along))
+    cost, predecessors, origin = dijkstra(graph(weights), indices=starts, min_only=True,
+                                          return_predecessors=True)
+    reached = np.flatnonzero(np.isfinite(cost))
+    # how far a vertex is from the source its path starts at: straight, not along the path,
+    # whose length grows with every zig-zag across the band's rows
+    reach = np.zeros(n)
+    reach[reached] = np.linalg.norm(points[reached] - points[origin[reached]], axis=1)
     tree = cKDTree(points[reached])
     tips = []
     for i in reached:
         near = reached[tree.query_ball_point(points[i], tip_radius)]
-        best = near[np.lexsort((near, -along[near]))[0]]  # largest distance, then lowest id
-        if best == i and along[i] > 0:
+        best = near[np.lexsort((near, -reach[near]))[0]]  # farthest, then lowest id
+        if best == i and reach[i] > 0:
             tips.append(i)
     chosen = {tuple(e) for e in edges[kept].tolist()}
     for tip in tips:

@@ -281,3 +281,17 @@ def test_carried_amounts_keep_their_sum_and_their_vertices(comm):
                        atol=1e-14)
     assert np.all(moved[: new.num_owned][~same] == 0.0)
     assert comm.allreduce(int((~same).sum()), op=MPI.SUM) > 10   # the grown part's vertices
+
+
+def test_the_tip_is_the_vertex_farthest_from_the_source_not_the_longest_path():
+    """A ridge along a row of vertices 1 cm apart, and one vertex a row off it, short of the
+    end (the band stepping between rows, seen in a KGD run): the path to it is longer
+    (0.0617 m against 0.06 m) but it lies nearer the well. The tip, and so Γ_h's end, is the
+    row's last vertex; taking the longest path cut Γ_h a cell short at every fresh extraction."""
+    points = np.array([[0.01 * k, 0.0] for k in range(7)] + [[0.0562, -0.0099]])
+    pairs = np.array([[k, k + 1] for k in range(6)] + [[5, 7]])
+    ridge = np.ones(len(points))
+    network = fracture._shortest_path_tree([(np.arange(len(points)), points, ridge, pairs)],
+                                           np.array([[0.0, 0.0]]), 0.02, 0.02)
+    ends = np.flatnonzero(degrees(network) == 1)
+    assert sorted(map(tuple, np.round(network.points[ends], 4))) == [(0.0, 0.0), (0.06, 0.0)]
