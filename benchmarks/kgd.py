@@ -76,7 +76,7 @@ def lefm_check(out: dict) -> dict:
     from hfcoupled import analytical, config
     from hfcoupled.damage import plane_strain_modulus
 
-    case = config.load(C.ROOT / CASE)
+    case = config.load(C.ROOT / out["spec"]["case"]).with_overrides(out["overrides"])
     e_prime = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
     v, fracture = out["summary"]["verification"], out["fracture"]
     length = v["final"]["half_length"]

@@ -145,8 +145,15 @@ def validation_section(res) -> str:
         "Γ_h steps between rows its aperture dips (ℓ = 5 mm: 25 µm at a vertex between 42 "
         "and 35 µm), so that the fluid there fills less than the band opens.\n")
     out.append(
-        "Not yet verified here: the M vertex (K_m ≤ 0.5: its net pressure near the well exceeds "
-        "the AT1 strength unless l/ℓ ≳ 100), the power-law and Carter leak-off cases.\n")
+        "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
+        "net pressure over the AT1 strength σ_c = sqrt(3 G_c E/(8ℓ)) is p(0)/σ_c = "
+        "(2.3/K_m) sqrt(ℓ/l) (ν = 0.25; from the vertex solution, p(0) sqrt(l) = 0.43 K'/K_m), above 1 "
+        "unless l/ℓ > (2.3/K_m)²: 30 at K_m = 0.42; and the injection into a thin initial "
+        "crack raises it higher still. Two trials (K_IC = 0.5 MPa m^0.5, ℓ = h = 5 mm, σ_c = "
+        "4.2 MPa; initial cracks of 0.05 m at 1 MPa and of 0.15 m at 0.75 MPa) reached 8.4 and "
+        "5.0 MPa at the well in their first steps, and their staggered iterations did not "
+        "converge at breakdown (max |Δd| 0.1 and 0.06 after 200 iterations). Carter leak-off "
+        "has its own section below.\n")
     out.append(measured(res))
     return "\n".join(out)
 

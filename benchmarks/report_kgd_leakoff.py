@@ -1,0 +1,58 @@
+"""Report section of benchmarks/kgd_leakoff.py (results/kgd_leakoff.json), used by report.py."""
+
+from __future__ import annotations
+
+from report import figure, measured, missing, pct, table
+
+NAME = "kgd_leakoff"
+SECTION = "[KGD leak-off](#fracture-kgd-with-carter-leak-off)"
+TITLE = "## Fracture: KGD with Carter leak-off\n"
+
+
+def _error(run) -> dict:
+    return run["errors"]["half_length_max_relative_error"]
+
+
+def summary_rows(res) -> list[list[str]]:
+    if res is None:
+        return []
+    return [[f"KGD Carter leak-off, {r['name']}, l", f"within {_error(r)['tolerance']:.0%} "
+             "of the leak-off limit Q0 sqrt(t)/(2π C_L)", pct(_error(r)["value"], 1),
+             "yes" if _error(r)["passed"] else "**no**", SECTION] for r in res["runs"]]
+
+
+def validation_section(res) -> str:
+    out = [TITLE]
+    if res is None:
+        return "\n".join(out) + missing(NAME)
+    out.append(
+        f"**Set-up.** `{res['case']}`: one wing of a plane-strain fracture (the well on the "
+        "symmetry line x = 0), E' = 56 GPa, K_IC = 1.70 MPa m^0.5, Q0 = 1e-5 m²/s (total), "
+        "μ = 0.06 cP, Carter leak-off C_L = 7.7e-5 m/s^0.5 per face; the initial crack (Γ_h "
+        "0.06 m) has leaked for T = 9.4 s, the limit solution's age at that length; 60 s; on "
+        "the demo's mesh and with ℓ and h halved. **Reference:** the leak-off-dominated limit "
+        "l = Q0 sqrt(t_eff)/(2π C_L), t_eff = t + T + V_0/Q0 (all the injected fluid leaked "
+        "by Carter's law over the whole crack; `kgd_leakoff_vertex` in "
+        "hfcoupled/analytical.py), the largest error over the second half. **Tolerance** "
+        f"(issue #4): l within {res['tolerance']:.0%}. w(0) and p(0) against the "
+        "toughness-dominated leak-off vertex K̃ at K_eff are given for information.\n")
+    rows = []
+    for r in res["runs"]:
+        e, lefm = r["max_relative_errors"], r["lefm"]
+        lo, hi = r["efficiency_second_half"]
+        rows.append([r["name"], str(r["dofs"]), pct(e["half_length"], 1),
+                     pct(e["inlet_opening"], 1), pct(e["inlet_net_pressure"], 1),
+                     f"{lo:.1%}–{hi:.1%}", f"{lefm['K_I_over_K_eff']:.3f}",
+                     f"{r['mass_balance_error_max']:.0e}", str(r["steps"]),
+                     f"{r['wall_s']:.0f}", "yes" if _error(r)["passed"] else "**no**"])
+    out.append(table(["mesh", "dofs", "l", "w(0) (K̃)", "p(0) (K̃)", "efficiency",
+                      "K_I / K_eff", "mass balance", "steps", "wall [s]", "l passed"], rows)
+               + "\n")
+    out.append(figure(NAME, "KGD with Carter leak-off: l, w(0), p(0) against the limit"))
+    out.append(
+        "The efficiency is the fluid stored in the fracture over the fluid injected (and "
+        "initially held) over the second half: the closer to 0, the closer the run is to the "
+        "limit, which has none. Carter's leak of a vertex is limited to what reaches it "
+        "(hfcoupled/lubrication.py): without that the run did not get past breakdown.\n")
+    out.append(measured(res))
+    return "\n".join(out)
