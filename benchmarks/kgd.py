@@ -138,6 +138,10 @@ def compute(jobs: int) -> dict:
 
 def plot(res: dict) -> None:
     """One row per fluid: l, w(0), p(0) of each resolution against the reference."""
+    if any("lefm" not in r for r in res["runs"]):  # an older kgd.py's (report_kgd.current)
+        print("benchmarks/results/kgd.json predates this benchmarks/kgd.py: no figure; rerun it",
+              file=sys.stderr)
+        return
     plt = C.pyplot()
     fluids = {}
     for r in res["runs"]:

@@ -446,7 +446,6 @@ class HydraulicFracture(Poroelasticity):
         self.flow: ReynoldsFlow | None = None
         self._dt, self._t_old = 0.0, 0.0
         self._within_step = False  # between step() and commit_step(): V^n is of _history[0]
-        self._settled = False  # Γ_h re-extracted afresh within this step (update_fracture)
         self.injected_volume = self.leaked_volume = self.initial_volume = 0.0
         self.rebuilds = 0
         self._snes = self._load = self._X = self._F = self._J = None
@@ -461,9 +460,11 @@ class HydraulicFracture(Poroelasticity):
         points (:meth:`_move_tips`). Returns True if Γ_h was rebuilt or moved.
 
         Within a step Γ_h only grows (``fracture.ridge_network`` with the current Γ_h as
-        ``previous``), so that the staggered iterations cannot flip it back and forth, except
-        once: where the damage has fallen back below d_c at vertices it grew into, Γ_h is
-        extracted afresh (the comment below). With
+        ``previous``), so that the staggered iterations cannot flip it back and forth. (So a
+        step can end with vertices Γ_h grew into whose d has fallen back below d_c, which
+        the next step's fresh extraction drops: a Carter run did so at 15 of its first 38
+        steps. Extracting afresh once at the step's convergence did not stop it: the
+        damage grew back into them, and the step ended the same.) With
         ``reroute`` (between steps) it is extracted afresh from the step's damage: a path that
         an early, partly grown band sent through a vertex off the ridge would otherwise stay
         in Γ_h for good, and its aperture there, ~0, blocks the flow (seen in a KGD trial: a
@@ -472,16 +473,6 @@ class HydraulicFracture(Poroelasticity):
         previous = self.gamma.network if self.gamma is not None and not reroute else None
         network = fracture.ridge_network(self.damage, sources, self.ridge_threshold,
                                          self.tip_radius, self.tip_radius, previous)
-        if previous is not None and self._within_step and not self._settled:
-            # Γ_h grew within the step into vertices whose d then fell back below d_c (the
-            # fluid's pressure, spread over the new cells, drives them less): without them
-            # once, so that the step ends on the Γ_h of its own damage where it can (else the
-            # next step's fresh extraction dropped them: Γ_h, l, p(0) jumping by a cell)
-            fresh = fracture.ridge_network(self.damage, sources, self.ridge_threshold,
-                                           self.tip_radius, self.tip_radius)
-            if not np.isin(previous.vertices, fresh.vertices).all():
-                self._settled = True
-                network = fresh
         if self.gamma is not None and network.same_edges(self.gamma.network):
             return self._move_tips()
         if len(network.edges) == 0:
@@ -1032,7 +1023,7 @@ class HydraulicFracture(Poroelasticity):
         step's record (its fracture volume, measured on Γ_h) is of the Γ_h it was solved on."""
         self._dt, self._t_old = dt, self.time
         self.update_fracture(reroute=True)
-        self._within_step, self._settled = True, False
+        self._within_step = True
         return super().step(dt)
 
     def commit_step(self) -> None:
