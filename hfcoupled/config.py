@@ -325,8 +325,8 @@ def _keys() -> list[Key]:
           "the nearest well was reached at t_0 = −T (1 − (s/s_max)²), s_max that distance of "
           "the initial fractures' farthest point (one s_max for all of them). With T = 0 the "
           "whole initial crack is reached at t = 0 and leaks 2 C_L/sqrt(t) per face, without "
-          "bound at the start (the limiter keeps it from losing more than it holds). The leak-off vertex's "
-          "l(T) = Q0 sqrt(T)/(2π C_L) = s_max makes the history that vertex's.", _nonnegative),
+          "bound at the start (the limiter keeps it from losing more than it holds). The "
+          "leak-off vertex's l(T) = Q0 sqrt(T)/(2π C_L) = s_max makes the history that vertex's.", _nonnegative),
         K("leakoff.coefficient", float, _REQUIRED, "m/(Pa s)", ">= 0",
           "coupled: λ_L, the flux out of both faces together (m²/s per m of fracture) per Pa "
           "of p_f − p_m; p_m is the mean of the matrix pore pressure over the fracture's "

@@ -20,7 +20,7 @@ short of the crack's end, was taken for the tip where the band steps (a KGD run:
 x = 0.0562 m, 1 cm off the line, path 0.0617 m, rather than the vertex at x = 0.06 m on it, d = 1,
 path 0.06 m); Γ_h, grown past it within each time step, lost that end at every step's fresh
 extraction, and the crack's measured length, its inlet pressure and opening jumped by a cell
-from step to step. Paths
+from step to step (one cause of those jumps; another is in coupling's update_fracture). Paths
 from several wells, branches and junctions (a vertex shared by three edges) follow from the
 union. The damaged set is small; it is gathered on rank 0 (scipy.sparse.csgraph), and the chosen
 edges (pairs of global damage-dof numbers, one per mesh vertex) are broadcast.
