@@ -136,6 +136,27 @@ def compute(jobs: int) -> dict:
             "command": f".venv/bin/python benchmarks/{NAME}.py --jobs 2"}
 
 
+def plot_run(row, run: dict, k: int, reference_label: str, run_label: str,
+             time_label: str) -> None:
+    """l, w(0), p(0) of one run (colour C{k}; the second half filled) on three axes against
+    the reference columns, drawn with the first run (k = 0)."""
+    c = {key: np.array(v, dtype=float) for key, v in run["columns"].items()}
+    te, late = c["effective_time"], c["time"] >= 0.5 * c["time"][-1]
+    series = [("half-length l [m]", c["half_length"], c["half_length_reference"]),
+              ("inlet opening w(0) [mm]", 1e3 * c["well_aperture_0"],
+               1e3 * c["inlet_opening_reference"]),
+              ("inlet net pressure p(0) [MPa]", 1e-6 * c["well_pressure_0"],
+               1e-6 * c["inlet_net_pressure_reference"])]
+    for ax, (label, value, reference) in zip(row, series):
+        if k == 0:
+            ax.plot(te[1:], reference[1:], "k-", lw=1.2, label=reference_label)
+        ax.plot(te, value, "o", ms=3, mfc="none", color=f"C{k}")
+        ax.plot(te[late], value[late], "o", ms=3, color=f"C{k}",
+                label=f"{run_label} (filled: compared)")
+        ax.set_xlabel(time_label)
+        ax.set_ylabel(label)
+
+
 def plot(res: dict) -> None:
     """One row per fluid: l, w(0), p(0) of each resolution against the reference."""
     if any("lefm" not in r for r in res["runs"]):  # an older kgd.py's (report_kgd.current)
@@ -149,22 +170,8 @@ def plot(res: dict) -> None:
     fig, axes = plt.subplots(len(fluids), 3, figsize=(13, 3.4 * len(fluids)), squeeze=False)
     for row, (fluid, runs) in zip(axes, fluids.items()):
         for k, r in enumerate(runs):
-            c = {key: np.array(v, dtype=float) for key, v in r["columns"].items()}
-            te = c["effective_time"]
-            late = c["time"] >= 0.5 * c["time"][-1]
-            series = [("half-length l [m]", c["half_length"], c["half_length_reference"]),
-                      ("inlet opening w(0) [mm]", 1e3 * c["well_aperture_0"],
-                       1e3 * c["inlet_opening_reference"]),
-                      ("inlet net pressure p(0) [MPa]", 1e-6 * c["well_pressure_0"],
-                       1e-6 * c["inlet_net_pressure_reference"])]
-            for ax, (label, value, reference) in zip(row, series):
-                if k == 0:
-                    ax.plot(te[1:], reference[1:], "k-", lw=1.2, label=f"{r['solution']}, K_eff")
-                ax.plot(te, value, "o", ms=3, mfc="none", color=f"C{k}")
-                ax.plot(te[late], value[late], "o", ms=3, color=f"C{k}",
-                        label=f"{fluid_and_mesh(r['name'])[1]} (filled: compared)")
-                ax.set_xlabel("t + V0/Q0 [s]")
-                ax.set_ylabel(label)
+            plot_run(row, r, k, f"{r['solution']}, K_eff", fluid_and_mesh(r["name"])[1],
+                     "t + V0/Q0 [s]")
         row[0].set_title(f"{fluid}: K_m = {runs[0]['K_m']:.2f} "
                          f"(K_eff: {runs[0]['K_m_effective']:.2f})", fontsize=9)
         row[0].legend(fontsize=7)

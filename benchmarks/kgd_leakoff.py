@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 import _common as C
-from kgd import COLUMNS, RESOLUTIONS, digest
+from kgd import COLUMNS, RESOLUTIONS, digest, plot_run
 
 NAME = "kgd_leakoff"
 CASE = "demos/kgd_leakoff.toml"
@@ -47,8 +47,8 @@ def compute(jobs: int) -> dict:
     for out in outs:
         run = digest(out)
         late = np.array(run["columns"]["time"][1:]) >= 0.5 * run["columns"]["time"][-1]
-        run["efficiency_second_half"] = [float(min(np.array(efficiency(run))[late])),
-                                         float(max(np.array(efficiency(run))[late]))]
+        compared = np.array(efficiency(run))[late]
+        run["efficiency_second_half"] = [float(compared.min()), float(compared.max())]
         runs.append(run)
     return {"benchmark": NAME, "machine": C.machine(), "versions": runs[0]["versions"],
             "wall_s": time.perf_counter() - started, "case": CASE, "runs": runs,
@@ -60,22 +60,8 @@ def plot(res: dict) -> None:
     plt = C.pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     for k, r in enumerate(res["runs"]):
-        c = {key: np.array(v, dtype=float) for key, v in r["columns"].items()}
-        te, late = c["effective_time"], c["time"] >= 0.5 * c["time"][-1]
-        series = [("half-length l [m]", c["half_length"], c["half_length_reference"]),
-                  ("inlet opening w(0) [mm]", 1e3 * c["well_aperture_0"],
-                   1e3 * c["inlet_opening_reference"]),
-                  ("inlet net pressure p(0) [MPa]", 1e-6 * c["well_pressure_0"],
-                   1e-6 * c["inlet_net_pressure_reference"])]
-        for ax, (label, value, reference) in zip(axes, series):
-            if k == 0:
-                ax.plot(te[1:], reference[1:], "k-", lw=1.2,
-                        label=f"leak-off vertex ({r['solution']}, K_eff)")
-            ax.plot(te, value, "o", ms=3, mfc="none", color=f"C{k}")
-            ax.plot(te[late], value[late], "o", ms=3, color=f"C{k}",
-                    label=f"{r['name']} (filled: compared)")
-            ax.set_xlabel("t + T + V0/Q0 [s]")
-            ax.set_ylabel(label)
+        plot_run(axes, r, k, f"leak-off vertex ({r['solution']}, K_eff)", r["name"],
+                 "t + T + V0/Q0 [s]")
     axes[0].legend(fontsize=7)
     fig.suptitle("KGD with Carter leak-off against the leak-off-dominated limit")
     fig.tight_layout()
