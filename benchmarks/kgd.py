@@ -118,10 +118,13 @@ def rank_difference(one: dict, two: dict) -> float:
 
 def compute(jobs: int) -> dict:
     started = time.perf_counter()
-    specs = [spec(label, mu, resolution, overrides, timers=(k == 0 and j == 0))
-             for j, (resolution, overrides) in enumerate(RESOLUTIONS)
-             for k, (label, mu) in enumerate(CASES)]
-    runs = [digest(o) for o in C.run_specs(specs, jobs, label=NAME)]
+    grid = [(j, k) for j in range(len(RESOLUTIONS)) for k in range(len(CASES))]
+    specs = [spec(*CASES[k], *RESOLUTIONS[j], timers=(k == 0 and j == 0)) for j, k in grid]
+    # the costliest first (the finer mesh, then the thinner fluid: its stick-slip growth takes
+    # the most steps), so that the longest run does not start last with the other core idle
+    order = sorted(range(len(grid)), key=lambda i: (-grid[i][0], CASES[grid[i][1]][1]))
+    outs = C.run_specs([specs[i] for i in order], jobs, label=NAME)
+    runs = [digest(outs[order.index(i)]) for i in range(len(specs))]
     launcher = None if C.under_mpiexec() else C.mpiexec()
     parallel = None
     if launcher is not None:  # the demo
