@@ -39,6 +39,7 @@ from dolfinx.fem import petsc as fem_petsc
 from . import fracture
 from .damage import DamageField
 from .lubrication import Fluid, Leakoff, ReynoldsFlow
+from .metrics import PointSampler
 from .poroelasticity import Poroelasticity, StepReport
 from .wells import Well
 
@@ -63,6 +64,10 @@ TIP_LOADS = ("faces", "caps")
 #: Γ_h to be remeasured and the step solved again (fracture.tip_points): d moves by about
 #: this much at the tip, |∇d| ~ 1/ℓ there, when the damage iterates change by it
 TIP_MOVE = 0.01
+#: how close (a fraction of ℓ) a tip's fluid front must come to the damage's d_c point, or its
+#: bracket close around it, for the front to stay (HydraulicFracture._front): 5 % of ℓ, about
+#: 5 % of a cell at h = ℓ (0.5 % of a KGD crack 0.1 m long at ℓ = 1 cm)
+FRONT_TOLERANCE = 0.05
 #: PETSc options prefix of the (u, p_m, p_f) SNES
 SNES_PREFIX = "hydraulic_"
 #: ``solver.fracture_linear = "mumps"``: one LU factorisation per Newton iteration
@@ -362,12 +367,13 @@ class HydraulicFracture(Poroelasticity):
 
     Coupled leak-off (``leakoff.model = "coupled"``): vertex i of Γ_h loses
     leak_i = Δt λ_L L_i (p_f,i − p̄_m,i) (m², both faces) to the matrix pore pressure next to
-    it, read as the band mean of p_m with the weights of the band mean ū_i of the aperture
-    (module fracture): the partition of unity ω_i carried across the band times |∇d|,
+    it, read as the band mean of p_m with the weights of the band mean ū_i of the stored
+    volume (module fracture): the partition of unity ω_i carried across the band (and, with
+    caps, over the cap ahead of a tip) times |∇d|,
 
-        p̄_m,i = ∫ ω_i |∇d| p_m dx / ∫ ω_i |∇d| dx = (C x)_i G,   C = diag(1/m̄) Pᵀ B,
+        p̄_m,i = ∫ ω_i |∇d| p_m dx / ∫ ω_i |∇d| dx = (C x)_i G,   C = diag(1/m̄) P̃ᵀ B,
 
-    B the (bulk P1 × state) matrix of ∫ ψ_k |∇d| p dx, m̄ = Pᵀ ∫ ψ |∇d| dx (x: the state,
+    B the (bulk P1 × state) matrix of ∫ ψ_k |∇d| p dx, m̄ = P̃ᵀ ∫ ψ |∇d| dx (x: the state,
     pressure unknown p_m/G). The same volumes enter the Biot mass balance as the source Cᵀ leak:
     pressure dof k receives ∫ ψ_k |∇d| Σ_i ω_i leak_i/m̄_i dx, i.e. vertex i's leak spread over
     its share of the band's flanks (|∇d| is the diffuse crack's surface density: the sharp
@@ -452,19 +458,22 @@ class HydraulicFracture(Poroelasticity):
         self._band_amg = self._damage_at_u = self._damage_at_u_expression = None
         self._bulk_tree = None  # the bulk mesh's bounding-box tree (fracture.tip_points)
         self._smoothed = None   # (network, its smoothed points): fracture.smoothed_points
+        self._fronts = []       # the tips' brackets within a step (_front)
 
     # ------------------------------------------------------------------ Γ_h
     def update_fracture(self, reroute: bool = False) -> bool:
         """Extract Γ_h from the damage; rebuild it (carrying p_f, the vertex volumes and the
-        arrival times over) if its edges changed, else move its tips on to the damage's d_c
-        points (:meth:`_move_tips`). Returns True if Γ_h was rebuilt or moved.
+        arrival times over) if its edges changed, else move its tips (:meth:`_move_tips`).
+        Returns True if Γ_h was rebuilt or moved.
 
         Within a step Γ_h only grows (``fracture.ridge_network`` with the current Γ_h as
-        ``previous``), so that the staggered iterations cannot flip it back and forth. (So a
-        step can end with vertices Γ_h grew into whose d has fallen back below d_c, which
-        the next step's fresh extraction drops: a Carter run did so at 15 of its first 38
-        steps. Extracting afresh once at the step's convergence did not stop it: the
-        damage grew back into them, and the step ended the same.) With
+        ``previous``), so that the staggered iterations cannot flip it back and forth, but
+        for the vertices past the last one with d >= d_c at a tip (``fracture.pruned``: all
+        but one), and its tips go where the fluid's front is consistent with the damage
+        (:meth:`_front`), behind the vertex Γ_h grew into if its d has fallen back below d_c.
+        (Grown only, and its tips moved on only, a step ended with vertices whose d had
+        fallen back, which the next step's fresh extraction dropped: a Carter run did so at
+        15 of its first 38 steps, Γ_h's length jumping by a cell.) With
         ``reroute`` (between steps) it is extracted afresh from the step's damage: a path that
         an early, partly grown band sent through a vertex off the ridge would otherwise stay
         in Γ_h for good, and its aperture there, ~0, blocks the flow (seen in a KGD trial: a
@@ -473,15 +482,20 @@ class HydraulicFracture(Poroelasticity):
         previous = self.gamma.network if self.gamma is not None and not reroute else None
         network = fracture.ridge_network(self.damage, sources, self.ridge_threshold,
                                          self.tip_radius, self.tip_radius, previous)
+        if previous is not None:  # at most one vertex past d_c at a tip
+            values = PointSampler(self.domain.mesh, network.points, tree=self._tree())(
+                self.damage)
+            network = fracture.pruned(network, values, self.ridge_threshold)
         if self.gamma is not None and network.same_edges(self.gamma.network):
-            return self._move_tips()
+            return self._move_tips(fronts=not reroute)
         if len(network.edges) == 0:
             raise RuntimeError("no fracture: the damage has no ridge with d >= "
                                f"{self.ridge_threshold} within {self.tip_radius:g} m of a well "
                                "or an initial crack (give damage.initial_cracks through each "
                                "well)")
         gamma = fracture.LubricationMesh(network, self.damage.function_space, self.reach,
-                                         self.shares, self._vertex_positions(network),
+                                         self.shares,
+                                         self._vertex_positions(network, fronts=not reroute),
                                          caps=self.tip_load == "caps")
         missing = [w.position for w, dof in zip(self.wells, self._well_dofs(gamma)) if dof < 0]
         if missing:
@@ -544,43 +558,103 @@ class HydraulicFracture(Poroelasticity):
             arrival -= self.initial_age * (1 - (distance / reach) ** 2)
         return arrival
 
-    def _vertex_positions(self, network: fracture.Network) -> np.ndarray:
+    def _vertex_positions(self, network: fracture.Network, fronts: bool = False) -> np.ndarray:
         """Where Γ_h's vertices go (m): the ridge smoothed along itself
-        (:func:`fracture.smoothed_points`, σ = ``smoothing``), its tips on at the damage's d_c
+        (:func:`fracture.smoothed_points`, σ = ``smoothing``), its tips at the damage's d_c
         points within ℓ = ``tip_radius``/2 (:func:`fracture.tip_points`; the ridge's last
         vertex is at most an edge, about h <= ℓ, short of it), so that the fluid reaches the
-        tip."""
-        if self._bulk_tree is None:
-            msh = self.domain.mesh
-            self._bulk_tree = geometry.bb_tree(msh, msh.topology.dim, padding=1e-10)
+        tip. With ``fronts`` (within a step) each tip goes where :meth:`_front` puts it."""
         if self._smoothed is None or self._smoothed[0] is not network:  # once per network
             self._smoothed = (network, fracture.smoothed_points(network, self.smoothing))
         smoothed = self._smoothed[1]
-        return fracture.tip_points(network, smoothed, self.damage, self.ridge_threshold,
-                                   self.tip_radius / 2, self.smoothing or self.tip_radius / 2,
-                                   self._bulk_tree)
+        lines = {}
+        positions = fracture.tip_points(network, smoothed, self.damage, self.ridge_threshold,
+                                        self.tip_radius / 2,
+                                        self.smoothing or self.tip_radius / 2,
+                                        self._tree(), lines)
+        if not fronts or self.gamma is None:
+            self._fronts = []
+            return positions
+        old = self.gamma.positions
+        old_tips = old[np.bincount(self.gamma.network.edges.ravel(),
+                                   minlength=len(old)) == 1]
+        for tip, line in lines.items():
+            current = old_tips[np.argmin(np.linalg.norm(old_tips - line[0], axis=1))]
+            positions[tip] = self._front(line, positions[tip], current)
+        return positions
 
-    def _move_tips(self) -> bool:
-        """Move Γ_h's tips with the converged damage (same edges): if one moved by more than
-        :data:`TIP_MOVE` ℓ, remeasure Γ_h and rebuild the operators, and the staggered
-        iterations go on. The vertex volumes of the last step stay (the fluid's balance is
-        unchanged). Returns True if they moved.
+    def _tree(self):
+        """The bulk mesh's bounding-box tree (built once)."""
+        if self._bulk_tree is None:
+            msh = self.domain.mesh
+            self._bulk_tree = geometry.bb_tree(msh, msh.topology.dim, padding=1e-10)
+        return self._bulk_tree
+
+    def _front(self, line, damage_point: np.ndarray, current: np.ndarray) -> np.ndarray:
+        """Where a tip of Γ_h goes within a step (m): the fluid's front, on the line ``line``
+        (point, direction, least s, most s: :func:`fracture.tip_points`), from its
+        ``current`` position and the damage's d_c point ``damage_point``.
+
+        The front s_f and the damage's d_c point s_d(s_f) (the staggered iterations
+        converged with Γ_h ending at s_f) are consistent where s_d = s_f. s_d falls as s_f
+        rises (a longer Γ_h holds the same fluid at a lower pressure, which drives the damage
+        less), and steeply: moved to s_d at every convergence, a tip went back and forth (a
+        500 cP KGD run: Γ_h 0.0857 ↔ 0.0869 m, 200 staggered iterations), and moved on only
+        (as it was), it ended the steps where the damage it had grown into had fallen back
+        below d_c (a Carter run: d 0.12–0.52 there), which the next step's fresh extraction
+        dropped: Γ_h's length jumped by a cell from step to step. So the root of
+        g(s_f) = s_d − s_f is bracketed within the step (g > 0: the front is short of the
+        damage) and found by regula falsi (Illinois), until the front is within
+        :data:`FRONT_TOLERANCE` ℓ of s_d or of the bracket's other end."""
+        origin, direction, least, most = line
+        s_f = float((current - origin) @ direction)  # (a new tip's may lie beyond its line)
+        g = float((damage_point - origin) @ direction) - s_f
+        front = next((f for f in self._fronts
+                      if np.linalg.norm(f["point"] - current) <= self.tip_radius), None)
+        if front is None:
+            front = {"low": None, "high": None, "side": 0}
+            self._fronts.append(front)
+        side = 1 if g > 0 else -1
+        bound = {"point": origin + s_f * direction, "g": g}
+        if side > 0:
+            front["low"] = bound
+        else:
+            front["high"] = bound
+        if front["side"] == side:  # the same end moved twice: halve the other's g (Illinois)
+            other = front["high"] if side > 0 else front["low"]
+            if other is not None:
+                other["g"] *= 0.5
+        front["side"] = side
+        tolerance = FRONT_TOLERANCE * self.tip_radius / 2
+        s_new = s_f + g
+        if front["low"] is not None and front["high"] is not None:
+            low = float((front["low"]["point"] - origin) @ direction)
+            high = float((front["high"]["point"] - origin) @ direction)
+            g_low, g_high = front["low"]["g"], front["high"]["g"]
+            s_new = low - g_low * (high - low) / (g_high - g_low)
+            if not min(low, high) < s_new < max(low, high):
+                s_new = 0.5 * (low + high)
+            if abs(high - low) <= tolerance:
+                s_new = s_f
+        if abs(g) <= tolerance:
+            s_new = s_f
+        s_new = float(np.clip(s_new, least, most))
+        point = origin + s_new * direction
+        front["point"] = point
+        return point
+
+    def _move_tips(self, fronts: bool = True) -> bool:
+        """Move Γ_h's tips with the converged damage (same edges, :meth:`_front`): if one
+        moved by more than :data:`TIP_MOVE` ℓ, remeasure Γ_h and rebuild the operators, and
+        the staggered iterations go on. The vertex volumes of the last step stay (the
+        fluid's balance is unchanged). Returns True if they moved.
 
         Not at every staggered iteration: moved with each damage iterate, the tips kept the
         iterations from converging in some growing steps (KGD at h = ℓ: 200 iterations with
         max |Δd| stuck at 3e-2, three cut-backs in a row)."""
         network = self.gamma.network
-        positions = self._vertex_positions(network)
-        # the tips only advance (as Γ_h only grows): moved back and forth, each move changing
-        # the face load on the cap ahead of them, a tip cycled between two points 1 mm apart
-        # (a 500 cP KGD run: Γ_h 0.0857 ↔ 0.0869 m, 200 staggered iterations)
+        positions = self._vertex_positions(network, fronts)
         old = self.gamma.positions
-        ends = np.flatnonzero(np.bincount(network.edges.ravel(), minlength=len(old)) == 1)
-        for tip in ends:
-            neighbour = network.edges[np.any(network.edges == tip, axis=1)][0].sum() - tip
-            if (np.linalg.norm(positions[tip] - positions[neighbour])
-                    < np.linalg.norm(old[tip] - positions[neighbour])):
-                positions[tip] = old[tip]
         moved = np.abs(positions - old).max(initial=0.0)
         if moved <= TIP_MOVE * self.tip_radius / 2:
             return False
@@ -676,9 +750,12 @@ class HydraulicFracture(Poroelasticity):
         gamma = self.gamma
         band = fem_petsc.assemble_matrix(self._band_pressure)
         band.assemble()
-        mean = gamma.attribution.transposeMatMult(band)
+        # the shares of the stored volume (P̃: with caps, a tip vertex's take the cap ahead
+        # of it too): a tip whose fluid front Γ_h drew back close to its neighbour
+        # (HydraulicFracture._front) has no bulk of its own in P, and with P its m̄_i was 0
+        mean = gamma.load_attribution.transposeMatMult(band)
         band.destroy()
-        weight = gamma.projected(self._band_weight)  # m̄_i = ∫ ω_i |∇d| dx (m)
+        weight = gamma.projected(self._band_weight, load=True)  # m̄_i = ∫ ω_i |∇d| dx (m)
         empty = np.flatnonzero(weight.array_r <= 0)
         points = self.comm.allgather(gamma.points[empty].tolist())
         if any(points):

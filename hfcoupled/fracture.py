@@ -20,16 +20,18 @@ short of the crack's end, was taken for the tip where the band steps (a KGD run:
 x = 0.0562 m, 1 cm off the line, path 0.0617 m, rather than the vertex at x = 0.06 m on it, d = 1,
 path 0.06 m); Γ_h, grown past it within each time step, lost that end at every step's fresh
 extraction, and the crack's measured length, its inlet pressure and opening jumped by a cell
-from step to step (one cause of those jumps; another is in coupling's update_fracture). Paths
-from several wells, branches and junctions (a vertex shared by three edges) follow from the
-union. The damaged set is small; it is gathered on rank 0 (scipy.sparse.csgraph), and the chosen
-edges (pairs of global damage-dof numbers, one per mesh vertex) are broadcast.
+from step to step (one cause of those jumps; the other was the fluid's front: coupling's
+HydraulicFracture._front). Paths from several wells, branches and junctions (a vertex shared
+by three edges) follow from the union. The damaged set is small; it is gathered on rank 0
+(scipy.sparse.csgraph), and the chosen edges (pairs of global damage-dof numbers, one per mesh
+vertex) are broadcast.
 
 Γ_h is then a codimension-1 submesh of those facets (``dolfinx.mesh.create_submesh``) with a P1
 space for the fracture pressure. Its vertices are then moved (the topology stays): smoothed
 along the graph (:func:`smoothed_points`), and each tip on along the crack to the point where
 d falls to d_c (:func:`tip_points`), so that the fluid fills the fracture to its tip: the last
-vertex with d ≥ d_c lies up to an edge short of it.
+vertex with d ≥ d_c lies up to an edge short of it (or back, behind a vertex Γ_h grew into
+within a time step whose d has fallen back below d_c).
 
 Aperture (DESIGN.md §6)
 -----------------------
@@ -123,6 +125,9 @@ AHEAD = 1e-3
 #: factor on the weights of the edges already in Γ_h: the paths stay where they were when
 #: another one through the band is about as short
 PERSISTENCE = 0.5
+#: the least length of a tip's edge, a fraction of its length on the ridge, when the tip is
+#: moved back towards its neighbour (:func:`tip_points`)
+MIN_TIP_EDGE = 0.2
 
 
 @dataclass
@@ -299,6 +304,40 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius,
     return Network(ids[used], points[used], renumber[chosen_edges], source_index)
 
 
+def pruned(network: Network, damage_values: np.ndarray, threshold: float) -> Network:
+    """``network`` without the tip vertices (one edge, not a source) whose neighbour has
+    d < ``threshold`` d_c too, repeatedly (``damage_values``: d at its vertices): a Γ_h
+    grown within a step keeps at most one vertex past the last one with d >= d_c at each
+    tip, to hold the fluid's front between the two (coupling's _front).
+
+    A staggered iterate can overshoot by two or three cells where the next one falls back (a
+    KGD Carter run: d = 1 at two new vertices, 0.58 and 0.13 at the step's end); the front,
+    behind both, could not be put there (a tip only goes back to its neighbour), and the
+    next step's fresh extraction cut Γ_h back by up to 1.5 cm."""
+    keep = np.ones(len(network.vertices), dtype=bool)
+    sources = set(network.sources[network.sources >= 0].tolist())
+    edges = network.edges
+    while True:
+        live = edges[keep[edges].all(axis=1)]
+        degree = np.bincount(live.ravel(), minlength=len(keep))
+        drop = []
+        for tip in np.flatnonzero((degree == 1) & keep):
+            if tip in sources or damage_values[tip] >= threshold:
+                continue
+            neighbour = live[np.any(live == tip, axis=1)][0].sum() - tip
+            if damage_values[neighbour] < threshold:
+                drop.append(tip)
+        if not drop:
+            break
+        keep[drop] = False
+    if keep.all():
+        return network
+    renumber = np.cumsum(keep) - 1
+    live = edges[keep[edges].all(axis=1)]
+    return Network(network.vertices[keep], network.points[keep], renumber[live],
+                   np.where(network.sources >= 0, renumber[np.maximum(network.sources, 0)], -1))
+
+
 def smoothed_points(network: Network, width: float) -> np.ndarray:
     """The vertices of ``network`` (m) moved to a weighted mean of their neighbours along it:
     Gaussian weights exp(−s²/(2 σ²)) of the distance s along the graph, σ = ``width`` (m),
@@ -340,19 +379,23 @@ def smoothed_points(network: Network, width: float) -> np.ndarray:
 
 
 def tip_points(network: Network, points: np.ndarray, damage: fem.Function, threshold: float,
-               extent: float, width: float, tree=None) -> np.ndarray:
+               extent: float, width: float, tree=None, lines: dict | None = None) -> np.ndarray:
     """``points`` (the vertices of ``network``, m) with each tip moved on along the crack to
     where d falls to ``threshold`` d_c: the d_c point on the ray from the tip in the direction
     of the crack's last stretch (from the point ``width`` m back along it, or the nearest
     junction), at most ``extent`` (m) on: a tip whose ray stays above d_c over all of it
-    goes to ``extent``, one whose ray leaves the mesh to its last sample inside.
+    goes to ``extent``, one whose ray leaves the mesh to its last sample inside. A tip whose
+    own d is below d_c (Γ_h grew into it within a step and the damage fell back) goes back
+    along that line to where d rises to d_c, keeping :data:`MIN_TIP_EDGE` of its edge.
 
     A tip is a vertex with one edge that is not a source (a well at a crack's end stays).
     The ridge vertices with d ≥ d_c end up to an edge (h) short of the d_c point: the fluid,
     which fills Γ_h only, then left a dry zone of up to h at the tip, and the crack needed a
     higher pressure to grow (a toughness-dominated KGD run: p(0) 55 % above the reference,
     K from the pressure on Γ_h alone 2.08 against K_eff 1.99 MPa m^0.5). ``tree``: the bulk
-    mesh's bounding-box tree, if at hand. Collective; the same result on every rank.
+    mesh's bounding-box tree, if at hand. With ``lines`` (a dict), lines[tip] = (point,
+    direction, least s, most s): the line each tip was searched along, point + s direction
+    (m). Collective; the same result on every rank.
     """
     out = points.copy()
     n = len(points)
@@ -368,6 +411,9 @@ def tip_points(network: Network, points: np.ndarray, damage: fem.Function, thres
         neighbours[a].append(b)
         neighbours[b].append(a)
     directions = np.zeros((len(tips), 2))
+    # how far a tip may go back towards its neighbour (a fraction of their edge)
+    back = np.array([(1 - MIN_TIP_EDGE)
+                     * np.linalg.norm(points[tip] - points[neighbours[tip][0]]) for tip in tips])
     for k, tip in enumerate(tips):
         previous, current, walked = tip, neighbours[tip][0], 0.0
         while True:
@@ -379,19 +425,37 @@ def tip_points(network: Network, points: np.ndarray, damage: fem.Function, thres
         directions[k] = step / np.linalg.norm(step)
     samples = 32
     s = extent * np.arange(samples + 1) / samples
-    rays = points[tips][:, None, :] + s[None, :, None] * directions[:, None, :]
+    behind = np.arange(samples + 1) / samples
+    rays = np.concatenate([
+        points[tips][:, None, :] + s[None, :, None] * directions[:, None, :],
+        points[tips][:, None, :] - (back[:, None] * behind[None, :])[..., None]
+        * directions[:, None, :]], axis=1)
     values = PointSampler(damage.function_space.mesh, rays.reshape(-1, 2), outside=True,
-                          tree=tree)(damage).reshape(len(tips), samples + 1)
+                          tree=tree)(damage).reshape(len(tips), 2 * (samples + 1))
+    ahead, below = values[:, : samples + 1], values[:, samples + 1:]
     for k, tip in enumerate(tips):
+        if lines is not None:
+            lines[int(tip)] = (points[tip].copy(), directions[k].copy(), -back[k], extent)
+        if not ahead[k, 0] >= threshold:  # a vertex Γ_h grew into whose d fell back: behind it
+            along = -back[k]
+            for j in range(1, samples + 1):
+                if below[k, j] >= threshold:
+                    after = below[k, j - 1]
+                    fraction = 0.0 if np.isnan(after) or after >= below[k, j] else \
+                        np.clip((threshold - after) / (below[k, j] - after), 0.0, 1.0)
+                    along = -back[k] * (behind[j - 1] + fraction * (behind[j] - behind[j - 1]))
+                    break
+            out[tip] = points[tip] + along * directions[k]
+            continue
         along = extent
         for j in range(1, samples + 1):
-            if np.isnan(values[k, j]):
+            if np.isnan(ahead[k, j]):
                 along = s[j - 1]
                 break
-            if values[k, j] < threshold:
-                before = values[k, j - 1]
-                fraction = 0.0 if np.isnan(before) or before <= values[k, j] else \
-                    np.clip((before - threshold) / (before - values[k, j]), 0.0, 1.0)
+            if ahead[k, j] < threshold:
+                before = ahead[k, j - 1]
+                fraction = 0.0 if np.isnan(before) or before <= ahead[k, j] else \
+                    np.clip((before - threshold) / (before - ahead[k, j]), 0.0, 1.0)
                 along = s[j - 1] + fraction * (s[j] - s[j - 1])
                 break
         out[tip] = points[tip] + along * directions[k]

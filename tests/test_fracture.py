@@ -253,6 +253,60 @@ def test_tips_move_on_to_where_the_damage_falls_to_the_threshold(comm):
     assert abs(value - THRESHOLD) < 1e-9
 
 
+def test_a_tip_whose_damage_fell_back_moves_back_to_where_it_is_the_threshold(comm):
+    """fracture.tip_points: within a step Γ_h only grows, so its tip vertex can be one whose
+    d rose past d_c in a staggered iterate and then fell back (a KGD Carter run: to 0.46-0.63).
+    The tip then goes back along the crack towards its neighbour, to where the P1 damage is
+    d_c again (as the next step's fresh extraction, which drops that vertex and moves its
+    neighbour on, puts it), but keeps MIN_TIP_EDGE of its edge; on 1 and 2 ranks."""
+    start, end = (0.4, 0.5), (0.6, 0.5)
+    field, network = extract(comm, [(start, end)], [start])
+    well = network.sources[0]
+    tip = next(i for i in np.flatnonzero(degrees(network) == 1) if i != well)
+    neighbour = network.edges[np.any(network.edges == tip, axis=1)][0].sum() - tip
+    imap = field.space.dofmap.index_map
+    ids = imap.local_to_global(np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32))
+    edge = network.points[tip, 0] - network.points[neighbour, 0]
+    for fallen in (0.5, 0.0):
+        field.d.x.array[ids == network.vertices[tip]] = fallen
+        moved = fracture.tip_points(network, network.points, field.d, THRESHOLD, 2 * ELL, ELL)
+        others = np.arange(len(moved)) != tip
+        assert np.array_equal(moved[others], network.points[others])
+        assert abs(moved[tip, 1] - 0.5) < 1e-12                 # back along the crack's line
+        x = moved[tip, 0]
+        assert network.points[neighbour, 0] + fracture.MIN_TIP_EDGE * edge - 1e-12 <= x
+        assert x < network.points[tip, 0]
+        value = PointSampler(field.space.mesh, moved[tip][None, :])(field.d)[0]
+        # where d is d_c between the two (d of the neighbour >= d_c), by the P1 interpolation
+        d_neighbour = PointSampler(field.space.mesh, network.points[neighbour][None, :])(
+            field.d)[0]
+        expected = network.points[neighbour, 0] + edge * (d_neighbour - THRESHOLD) / (
+            d_neighbour - fallen)
+        assert abs(x - max(expected, network.points[neighbour, 0]
+                           + fracture.MIN_TIP_EDGE * edge)) < 1e-3 * edge
+        if expected > network.points[neighbour, 0] + fracture.MIN_TIP_EDGE * edge:
+            assert abs(value - THRESHOLD) < 1e-6
+
+
+def test_pruning_keeps_one_vertex_past_the_threshold_at_each_tip():
+    """fracture.pruned: of a chain whose last vertices have d < d_c, all but the first of
+    them go (repeatedly, from the tip); a source at a chain's end stays whatever its d, and
+    so does a tip with d >= d_c or whose neighbour has d >= d_c."""
+    points = np.array([[0.01 * i, 0.0] for i in range(6)])
+    edges = np.array([[i, i + 1] for i in range(5)])
+    network = fracture.Network(np.arange(10, 16), points, edges, np.array([0]))
+    d = np.array([0.1, 1.0, 0.9, 0.5, 0.3, 0.2])  # the source (0) below d_c: it stays
+    kept = fracture.pruned(network, d, THRESHOLD)
+    assert kept.vertices.tolist() == [10, 11, 12, 13]   # one past the last d >= d_c
+    assert kept.edges.tolist() == [[0, 1], [1, 2], [2, 3]]
+    assert kept.sources.tolist() == [0]
+    assert np.array_equal(kept.points, points[:4])
+    d[3] = 0.85                                          # all of it at or past one
+    assert fracture.pruned(network, d, THRESHOLD).vertices.tolist() == [10, 11, 12, 13, 14]
+    d[3:] = 1.0
+    assert fracture.pruned(network, d, THRESHOLD) is network
+
+
 def test_carried_amounts_keep_their_sum_and_their_vertices(comm):
     """A per-vertex amount (the last step's volume increments of BDF2) moved onto a grown Γ_h:
     the same value at the same parent vertex, nothing at the new ones, and the sum kept

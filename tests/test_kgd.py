@@ -68,21 +68,22 @@ def test_the_kgd_demo_conserves_the_fluid_and_grows_steadily(transition):
 LEAKOFF = DEMO.with_name("kgd_leakoff.toml")
 
 
-def test_a_carter_crack_grows_past_breakdown():
-    """demos/kgd_leakoff.toml over its first 1.6 s: the initial crack breaks down and grows
-    while it loses most of its fluid to Carter's leak-off. Before the leak was limited by the
-    volume a vertex holds (hfcoupled/lubrication.py), the first vertex Γ_h reached lost more
-    than it held and every step failed: Δt fell to 1e-3 s and the run stood at t = 0.017 s
-    after 15 min (measured by hand, 1 rank, also with μ = 1e-3 Pa s); with the limiter the
-    run reaches its end and Γ_h has grown from 0.0627 m to 0.0713 m (2 ranks; 1 rank 0.0720 m
-    at t = 1.59 s): the bound below is half a cell. The full 60 s run is
-    benchmarks/kgd_leakoff.py's."""
+def test_a_carter_crack_reaches_breakdown_and_grows():
+    """demos/kgd_leakoff.toml over its first 1.6 s: the initial crack, losing most of its
+    fluid to Carter's leak-off, is pressurised to breakdown and starts to grow. Before the
+    leak was limited by the volume a vertex holds (hfcoupled/lubrication.py), the first
+    vertex Γ_h reached lost more than it held and every step failed: Δt fell to 1e-3 s and
+    the run stood at t = 0.017 s after 15 min (measured by hand, 1 rank, also with
+    μ = 1e-3 Pa s). Now the run reaches its end with Γ_h grown from 0.0627 m to 0.0647 m
+    (2 ranks): the bound below is half that. (Γ_h reached 0.0713 m here while its front could
+    only advance within a step, into damage that then fell back below d_c: coupling's
+    HydraulicFracture._front.) The full 60 s run is benchmarks/kgd_leakoff.py's."""
     run = hfcoupled.run(config.load(LEAKOFF, ["output.plots=false", "time.end=1.6"]),
                         quiet=True)
     ts = run.timeseries
     assert ts.column("time")[-1] == pytest.approx(1.6, rel=1e-9)
     assert np.abs(ts.column("mass_balance_error")).max() < 1e-3   # issue #4: every step
     length = ts.column("fracture_length")
-    assert length[-1] > length[0] + 0.005                          # past breakdown
+    assert length[-1] > length[0] + 0.001                          # past breakdown
     leaked, injected = ts.column("leaked_volume"), ts.column("injected_volume")
     assert leaked[-1] > 0.8 * injected[-1]                          # leak-off dominated
