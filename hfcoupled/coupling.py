@@ -563,7 +563,8 @@ class HydraulicFracture(Poroelasticity):
         (:func:`fracture.smoothed_points`, σ = ``smoothing``), its tips at the damage's d_c
         points within ℓ = ``tip_radius``/2 (:func:`fracture.tip_points`; the ridge's last
         vertex is at most an edge, about h <= ℓ, short of it), so that the fluid reaches the
-        tip. With ``fronts`` (within a step) each tip goes where :meth:`_front` puts it."""
+        tip. With ``fronts`` (within a step) each tip goes where :meth:`_front` puts it;
+        without, the tips' brackets of the last step are dropped (a fresh extraction)."""
         if self._smoothed is None or self._smoothed[0] is not network:  # once per network
             self._smoothed = (network, fracture.smoothed_points(network, self.smoothing))
         smoothed = self._smoothed[1]
@@ -643,7 +644,7 @@ class HydraulicFracture(Poroelasticity):
         front["point"] = point
         return point
 
-    def _move_tips(self, fronts: bool = True) -> bool:
+    def _move_tips(self, fronts: bool) -> bool:
         """Move Γ_h's tips with the converged damage (same edges, :meth:`_front`): if one
         moved by more than :data:`TIP_MOVE` ℓ, remeasure Γ_h and rebuild the operators, and
         the staggered iterations go on. The vertex volumes of the last step stay (the
