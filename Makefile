@@ -18,8 +18,8 @@ STAMP := $(VENV)/.hfcoupled-env
 MPIEXEC ?= $(shell if [ -x $(VENV)/bin/mpiexec ]; then echo $(VENV)/bin/mpiexec; \
              elif [ "$$(id -u)" = 0 ] && mpiexec --version 2>/dev/null | grep -qi open; then \
              echo "mpiexec --allow-run-as-root --oversubscribe"; else echo mpiexec; fi)
-# the guard against a hung run, per pytest command: the 2-rank pass took 595–654 s on this
-# 2-core machine once the KGD test ran the demo's case (about 3 min), close to the 840 s it was
+# the guard against a hung run, per pytest command: the 2-rank pass takes about 610 s on this
+# 2-core machine (it reached 800–830 s while the KGD test ran 40 s of the demo's case)
 TEST_TIMEOUT ?= 900
 # The tests compile their forms into a cache of their own: a run killed mid-compile (a test
 # timeout) leaves a lock file that would make later compiles of that form time out.

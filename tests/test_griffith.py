@@ -47,11 +47,11 @@ def griffith(loading):
         "output": {"plots": False},
     }
     if loading == "tension":
-        table["boundary"]["top"].update(normal_stress=-0.4 * PLAIN,
+        table["boundary"]["top"].update(normal_stress=-0.7 * PLAIN,
                                         normal_stress_rate=-0.05 * PLAIN)
     else:
         table["boundary"]["top"]["mechanical"] = "free"
-        table["damage"].update(crack_pressure=0.4 * PLAIN, crack_pressure_rate=0.05 * PLAIN)
+        table["damage"].update(crack_pressure=0.7 * PLAIN, crack_pressure_rate=0.05 * PLAIN)
     return hfcoupled.run(config.from_dict(table), quiet=True)
 
 

@@ -3,19 +3,19 @@ version of `make demo`'s case, whose full run benchmarks/kgd.py verifies at its 
 
 demos/kgd.toml: one wing (the well on the symmetry line x = 0), the seed's 500 cP transition
 case (E' = 56 GPa, K_IC = 1.70 MPa m^0.5, Q0 = 2e-7 m²/s total, K_m = 1.42), h = ℓ = 1 cm along
-the embedded crack line, here over 40 s instead of the demo's 120 s: l grows from 0.06 to
-0.15 m, l/ℓ <= 15. Two checks:
+the embedded crack line, here over 20 s instead of the demo's 120 s (14 steps): l grows from
+0.06 to 0.11 m, l/ℓ <= 11. Two checks:
 
 * LEFM: the stress intensity of the final computed pressure on a crack of the measured l
   (analytical.crack_stress_intensity) is the band's toughness K_eff = K_IC sqrt(1 + 3h/(8ℓ))
-  within 3 %: the crack grows at the right toughness (measured 0.994 K_eff, 1 rank; with
-  fracture.tip_load = "faces", the face load ending at Γ_h's tips, 1.24 K_eff).
+  within 3 %: the crack grows at the right toughness (measured 1.015 K_eff, 2 ranks; with
+  fracture.tip_load = "faces", the face load ending at Γ_h's tips, 1.24 K_eff over 40 s).
 * Against the transition solution at K_eff, over the second half: l, w(0) and p(0) within
-  10 % (measured 7.3, 8.4, 6.8 %). Not the issue's l 5 %: at l/ℓ <= 15 the band's tip region
-  is as large as the viscous tip's, where the reference's pressure drops to suction; the
-  demo's 120 s (l/ℓ 20-30) and benchmarks/kgd.py (also at ℓ = h = 5 mm) meet it
-  (docs/validation.md, KGD). (faces met it over 40 s, by a cancellation of its excess
-  toughness against that error.)
+  10 % (measured 7.5, 8.6, 6.5 %, 2 ranks; on 1 rank over 40 s 6.3, 7.1, 5.0 %, over the
+  demo's 120 s 5.8, 5.5, 4.1 %). Not the issue's l 5 %: at l/ℓ <= 11 the band's tip region is
+  as large as the viscous tip's, where the reference's pressure drops to suction;
+  benchmarks/kgd.py measures the demo's case and the same case at ℓ = h = 5 mm at the
+  issue's tolerances (docs/validation.md, KGD).
 """
 
 from pathlib import Path
@@ -27,13 +27,13 @@ import hfcoupled
 from hfcoupled import analytical, config
 
 DEMO = Path(__file__).resolve().parents[1] / "demos" / "kgd.toml"
-#: the demo takes about 3 min on 2 ranks of a 2-core machine, past pytest-timeout's default
+#: its 20 s take about 2 min on 2 ranks of a 2-core machine, past pytest-timeout's default
 pytestmark = pytest.mark.timeout(600)
 
 
 @pytest.fixture(scope="module")
 def transition():
-    return hfcoupled.run(config.load(DEMO, ["output.plots=false", "time.end=40"]), quiet=True)
+    return hfcoupled.run(config.load(DEMO, ["output.plots=false", "time.end=20"]), quiet=True)
 
 
 def test_the_kgd_demo_grows_at_the_bands_toughness(transition):
@@ -54,7 +54,7 @@ def test_the_kgd_demo_follows_the_transition_solution(transition):
     assert summary["total_rate_m2_per_s"] == pytest.approx(2e-7, rel=1e-12)  # 2 × the wing's
     errors = summary["max_relative_errors"]
     assert max(errors.values()) < 0.10, errors       # l, w(0), p(0): coarse (docstring)
-    assert summary["final"]["half_length"] > 0.12  # it grew: from 0.06 m (the cored crack)
+    assert summary["final"]["half_length"] > 0.09  # it grew: from 0.06 m (the cored crack)
 
 
 def test_the_kgd_demo_conserves_the_fluid_and_grows_steadily(transition):
