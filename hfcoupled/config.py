@@ -202,7 +202,8 @@ def _keys() -> list[Key]:
         K("damage.tolerance", float, 1e-4, "-", "0 < value < 1",
           "Staggered iterations stop when max |Δd| falls below this.", lambda v: 0 < v < 1),
         K("damage.max_iterations", int, 200, "-", ">= 1",
-          "Most staggered (u, p_m) ↔ d iterations per step; more is a failed step "
+          "Most staggered (u, p_m) ↔ d iterations per step, counted afresh after each "
+          "rebuild or move of the lubrication mesh within the step; more is a failed step "
           "(cut back).", lambda v: v >= 1),
         K("damage.acceleration_depth", int, _REQUIRED, "-", "0 <= value <= 10",
           "Anderson acceleration of the staggered iterations: the number of previous "

@@ -68,6 +68,10 @@ TIP_MOVE = 0.01
 #: bracket close around it, for the front to stay (HydraulicFracture._front): 5 % of ℓ, about
 #: 5 % of a cell at h = ℓ (0.5 % of a KGD crack 0.1 m long at ℓ = 1 cm)
 FRONT_TOLERANCE = 0.05
+#: the most times Γ_h may be rebuilt or moved within a step (each starts a new count of
+#: damage.max_iterations staggered iterations); more is a failed step, cut back. Seen: 1-4
+#: (KGD), up to 10 (Carter, the fronts' regula falsi)
+FRACTURE_UPDATES = 25
 #: PETSc options prefix of the (u, p_m, p_f) SNES
 SNES_PREFIX = "hydraulic_"
 #: ``solver.fracture_linear = "mumps"``: one LU factorisation per Newton iteration
@@ -244,6 +248,13 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
     way to the damage solve's result, d ← d + ω (G(d) − d): a fixed-point map whose slope is
     about −1 (cycling with period 2) or steeper then converges.
 
+    ``max_iterations`` bounds the staggered iterations on one Γ_h: each rebuild or move of
+    Γ_h within the step (``problem.update_fracture()``) starts a new count, up to
+    :data:`FRACTURE_UPDATES` of them. (A bound on the whole step failed the steps where a
+    toughness-dominated KGD crack grows: the damage iterates converge slowly there, max |Δd|
+    near 1e-3 for 100 iterations while the tip advances, and the iterations after a rebuild
+    of Γ_h ran out of the step's budget; cutting Δt did not change them.)
+
     With ``stop_crack_length`` > 0 the loop also ends, unconverged and with
     ``report.stopped`` set, as soon as the crack length exceeds it. With ``max_growth`` > 0
     (m) it raises :class:`CrackGrowthExceeded` as soon as the crack has grown more than that
@@ -254,18 +265,25 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
         return report
     start = field.crack_length() if max_growth > 0 else 0.0
     anderson = _Anderson(field, acceleration_depth) if acceleration_depth > 0 else None
-    for iteration in range(1, max_iterations + 1):
+    updates, on_this_fracture = 0, 0
+    while on_this_fracture < max_iterations:
+        on_this_fracture += 1
         previous = field.d.x.array.copy()
         report.damage_iterations += field.solve()
-        report.staggered_iterations = iteration
+        report.staggered_iterations += 1
         change = field.max_change(previous)
         if change <= tolerance:
             if change > 0:
                 _add(report, problem.resolve())
             if problem.update_fracture():  # the damage ridge grew: solve again on the new Γ_h
+                updates += 1
+                if updates > FRACTURE_UPDATES:
+                    raise RuntimeError(f"Γ_h was rebuilt or moved {FRACTURE_UPDATES} times "
+                                       "within the step without the damage settling")
                 field.break_along(problem.broken_segments(), problem.core)
                 _add(report, problem.resolve())
                 anderson = _Anderson(field, acceleration_depth) if anderson else None
+                on_this_fracture = 0
                 continue
             field.commit()
             return report
@@ -286,8 +304,8 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
                 report.stopped = True
                 return report
     raise RuntimeError(f"staggered (u, p_m) ↔ d iterations did not converge in {max_iterations} "
-                       f"iterations (last max |Δd| = {change:.3e} > damage.tolerance = "
-                       f"{tolerance:.3e})")
+                       f"iterations{' on this Γ_h' if updates else ''} (last max |Δd| = "
+                       f"{change:.3e} > damage.tolerance = {tolerance:.3e})")
 
 
 class _Anderson:
