@@ -69,8 +69,9 @@ TIP_MOVE = 0.01
 #: 5 % of a cell at h = ℓ (0.5 % of a KGD crack 0.1 m long at ℓ = 1 cm)
 FRONT_TOLERANCE = 0.05
 #: the most times Γ_h may be rebuilt or moved within a step (each starts a new count of
-#: damage.max_iterations staggered iterations); more is a failed step, cut back. Seen: 1-4
-#: (KGD), up to 10 (Carter, the fronts' regula falsi)
+#: damage.max_iterations staggered iterations); more is a failed step, cut back. Seen: at
+#: most 4 in a step of the water-driven KGD at h = ℓ = 1 cm (a rebuild, then the front's
+#: regula falsi)
 FRACTURE_UPDATES = 25
 #: PETSc options prefix of the (u, p_m, p_f) SNES
 SNES_PREFIX = "hydraulic_"

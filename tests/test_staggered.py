@@ -1,0 +1,87 @@
+"""The staggered (u, p_m) ↔ d loop's budget (coupling.staggered), on stand-ins for the problem
+and the damage field: damage.max_iterations bounds the iterations on one Γ_h, each rebuild or
+move of Γ_h starts a new count, and at most coupling.FRACTURE_UPDATES of them make a step.
+
+The stand-in damage needs a fixed number of iterations to settle after each change of Γ_h, as
+the toughness-dominated KGD crack's did (76, then 176 after a rebuild, at h = ℓ = 1 cm), so
+a budget on the whole step fails where one per Γ_h converges.
+"""
+
+import numpy as np
+import pytest
+
+from hfcoupled import coupling
+from hfcoupled.poroelasticity import StepReport
+
+
+class Damage:
+    """Settles (max |Δd| = 0) after ``settle`` iterations on each Γ_h (a list: on the first,
+    second, ... Γ_h of the step)."""
+
+    def __init__(self, settle: int | list[int]):
+        self.settle = list(settle) if isinstance(settle, list) else [settle] * 100
+        self.since_break, self.commits = 0, 0
+        self.d = type("F", (), {})()
+        self.d.x = type("X", (), {"array": np.zeros(3)})()
+
+    def solve(self) -> int:
+        self.since_break += 1
+        return 1
+
+    def max_change(self, previous) -> float:
+        return 0.0 if self.since_break >= self.settle[0] else 1e-2
+
+    def break_along(self, segments, core) -> None:
+        self.since_break = 0  # the new Γ_h's load moves the damage again
+        self.settle.pop(0)
+
+    def commit(self) -> None:
+        self.commits += 1
+
+
+class Problem:
+    """Γ_h grows at the first ``growths`` convergences of the damage."""
+
+    core = None
+
+    def __init__(self, growths: int):
+        self.growths = growths
+
+    def resolve(self) -> StepReport:
+        return StepReport(linear_iterations=1, solves=1)
+
+    def update_fracture(self) -> bool:
+        self.growths -= 1
+        return self.growths >= 0
+
+    def broken_segments(self):
+        return []
+
+
+def step(settle: int | list[int], growths: int, max_iterations: int = 200) -> tuple[StepReport, Damage]:
+    damage = Damage(settle)
+    report = coupling.staggered(Problem(growths), damage,
+                                lambda: StepReport(linear_iterations=1, solves=1),
+                                tolerance=1e-4, max_iterations=max_iterations)
+    return report, damage
+
+
+def test_each_rebuild_of_the_fracture_starts_a_new_count():
+    report, damage = step(settle=150, growths=2)   # 3 × 150 > 200, each 150 <= 200
+    assert report.staggered_iterations == 3 * 150
+    assert report.damage_iterations == 3 * 150
+    assert damage.commits == 1
+
+
+def test_damage_that_does_not_settle_on_one_fracture_fails_the_step():
+    with pytest.raises(RuntimeError, match=r"did not converge in 200 iterations \(last"):
+        step(settle=201, growths=0)
+    with pytest.raises(RuntimeError, match="did not converge in 200 iterations on this Γ_h"):
+        step(settle=[76, 201], growths=1)
+
+
+def test_a_fracture_that_keeps_changing_fails_the_step():
+    report, _ = step(settle=1, growths=coupling.FRACTURE_UPDATES)  # the most: converges
+    assert report.staggered_iterations == coupling.FRACTURE_UPDATES + 1
+    with pytest.raises(RuntimeError, match=f"rebuilt or moved {coupling.FRACTURE_UPDATES} "):
+        step(settle=1, growths=coupling.FRACTURE_UPDATES + 1)
