@@ -27,7 +27,7 @@ import hfcoupled
 from hfcoupled import analytical, config
 
 DEMO = Path(__file__).resolve().parents[1] / "demos" / "kgd.toml"
-#: its 20 s take about 2 min on 2 ranks of a 2-core machine, past pytest-timeout's default
+#: its 20 s of the demo take longer than pytest-timeout's default (pyproject.toml)
 pytestmark = pytest.mark.timeout(600)
 
 
