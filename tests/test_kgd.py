@@ -3,7 +3,7 @@ version of `make demo`'s case, whose full run benchmarks/kgd.py verifies at its 
 
 demos/kgd.toml: one wing (the well on the symmetry line x = 0), the seed's 500 cP transition
 case (E' = 56 GPa, K_IC = 1.70 MPa m^0.5, Q0 = 2e-7 m²/s total, K_m = 1.42), h = ℓ = 1 cm along
-the embedded crack line, here over 20 s instead of the demo's 120 s (14 steps): l grows from
+the embedded crack line, here over 20 s instead of the demo's 120 s (13 steps): l grows from
 0.06 to 0.11 m, l/ℓ <= 11. Two checks:
 
 * LEFM: the stress intensity of the final computed pressure on a crack of the measured l

@@ -7,6 +7,8 @@ the toughness-dominated KGD crack's did (76, then 176 after a rebuild, at h = â„
 a budget on the whole step fails where one per Î“_h converges.
 """
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -21,8 +23,7 @@ class Damage:
     def __init__(self, settle: int | list[int]):
         self.settle = list(settle) if isinstance(settle, list) else [settle] * 100
         self.since_break, self.commits = 0, 0
-        self.d = type("F", (), {})()
-        self.d.x = type("X", (), {"array": np.zeros(3)})()
+        self.d = SimpleNamespace(x=SimpleNamespace(array=np.zeros(3)))  # a dolfinx Function's
 
     def solve(self) -> int:
         self.since_break += 1
