@@ -21,6 +21,9 @@ from hfcoupled.metrics import PointSampler
 
 A, ELL = 0.1, 0.005                  # m: half-length, ℓ
 MESH = {"tension": ELL, "pressure": ELL / 2}  # m: h in the band
+#: the pressure run takes about 95 s on 2 ranks of an idle 2-core machine, near pytest-timeout's
+#: default of 180 s once its forms compile (a fresh clone) and another job shares the cores
+pytestmark = pytest.mark.timeout(400)
 E_PRIME = 1e10 / (1 - 0.2**2)
 PLAIN = analytical.griffith_critical_stress(E_PRIME, 100.0, A)
 
