@@ -20,8 +20,8 @@ convergence test is unchanged, max |G(d) − d| < tolerance, so the accelerated 
 iterations stop at the same kind of point. Safeguard: when an accelerated iterate does not
 reduce the residual below the best so far, the history is dropped and the next iteration is a
 plain one (the projection onto the bounds can otherwise stall the mixing, e.g. while a crack
-runs); after :data:`RESTARTS` such restarts the step goes on with plain iterations, which
-converge, if slowly.
+runs); after :data:`RESTARTS` such restarts the iterations go on plain, which converge, if
+slowly, until Γ_h is rebuilt: each Γ_h starts with a fresh history.
 """
 
 from __future__ import annotations
@@ -279,11 +279,12 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
             if problem.update_fracture():  # the damage ridge grew: solve again on the new Γ_h
                 updates += 1
                 if updates > FRACTURE_UPDATES:
-                    raise RuntimeError(f"Γ_h was rebuilt or moved {FRACTURE_UPDATES} times "
-                                       "within the step without the damage settling")
+                    raise RuntimeError(f"Γ_h was rebuilt or moved more than {FRACTURE_UPDATES} "
+                                       "times within the step without the damage settling")
                 field.break_along(problem.broken_segments(), problem.core)
                 _add(report, problem.resolve())
-                anderson = _Anderson(field, acceleration_depth) if anderson else None
+                # a new Γ_h, a new fixed-point map: fresh history, and its own restarts
+                anderson = _Anderson(field, acceleration_depth) if acceleration_depth > 0 else None
                 on_this_fracture = 0
                 continue
             field.commit()

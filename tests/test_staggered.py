@@ -84,5 +84,5 @@ def test_damage_that_does_not_settle_on_one_fracture_fails_the_step():
 def test_a_fracture_that_keeps_changing_fails_the_step():
     report, _ = step(settle=1, growths=coupling.FRACTURE_UPDATES)  # the most: converges
     assert report.staggered_iterations == coupling.FRACTURE_UPDATES + 1
-    with pytest.raises(RuntimeError, match=f"rebuilt or moved {coupling.FRACTURE_UPDATES} "):
+    with pytest.raises(RuntimeError, match=f"rebuilt or moved more than {coupling.FRACTURE_UPDATES} "):
         step(settle=1, growths=coupling.FRACTURE_UPDATES + 1)
