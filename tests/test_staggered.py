@@ -86,3 +86,25 @@ def test_a_fracture_that_keeps_changing_fails_the_step():
     assert report.staggered_iterations == coupling.FRACTURE_UPDATES + 1
     with pytest.raises(RuntimeError, match=f"rebuilt or moved more than {coupling.FRACTURE_UPDATES} "):
         step(settle=1, growths=coupling.FRACTURE_UPDATES + 1)
+
+
+def test_each_fracture_gets_a_fresh_anderson_history(monkeypatch):
+    """Anderson's restarts switch it off for the rest of one Γ_h only: a rebuilt Γ_h is a new
+    fixed-point map and starts with a new history (it stayed off before)."""
+    made = []
+
+    class Recorder:
+        def __init__(self, field, depth):
+            self.restarts, self.updates = 0, 0
+            made.append(self)
+
+        def update(self, iterate, value, change):
+            self.updates += 1
+            self.restarts += 1  # every iterate a restart: off after RESTARTS + 1 of them
+
+    monkeypatch.setattr(coupling, "_Anderson", Recorder)
+    damage = Damage(settle=20)
+    coupling.staggered(Problem(growths=2), damage, lambda: StepReport(linear_iterations=1, solves=1),
+                       tolerance=1e-4, max_iterations=200, acceleration_depth=2)
+    assert len(made) == 3  # the step's start and two rebuilds
+    assert [a.updates for a in made] == [coupling.RESTARTS + 1] * 3
