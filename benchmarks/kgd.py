@@ -21,11 +21,12 @@ The final state of each run is also checked against LEFM with its own pressure (
 the stress intensity it grows at against K_eff, and its inlet opening against a sharp crack's
 of the same length and pressure.
 
-    .venv/bin/python benchmarks/kgd.py --jobs 2     # ~55 min on 2 cores
+    .venv/bin/python benchmarks/kgd.py --jobs 2     # ~1.5-2 h on 2 cores (water at 5 mm alone 78 min)
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -90,6 +91,43 @@ def lefm_check(out: dict) -> dict:
             "inlet_opening_over_sharp": v["final"]["inlet_opening"] / sharp}
 
 
+def tip_suction(out: dict) -> dict:
+    """How much of the reference's stress intensity its near-tip suction takes away.
+
+    The viscous solution's net pressure falls to suction within a few per cent of l of the tip
+    (the fluid must still reach the tip, where w → 0); a crack band of width ~2ℓ cannot carry
+    that drop, it holds the fluid near the tip at about its tip vertex's pressure. K_I / K_eff
+    of the reference's own pressure at the run's final t_eff (1 up to quadrature: the reference
+    grows at K_eff) and with the pressure over its last ℓ and 2ℓ held at its value at l − ℓ
+    (resp. l − 2ℓ): how much tougher than K_eff the crack band must be to mimic the reference,
+    or, since it grows at K_eff, how much the band's crack runs ahead with the same fluid.
+    ``length_sensitivity``: d ln l / d ln K' of the reference at the same t_eff, to read such
+    a toughness excess as a length (it is -2/3 at the K vertex, 0 at the M vertex)."""
+    from hfcoupled import analytical, config
+    from hfcoupled.damage import plane_strain_modulus
+
+    case = config.load(C.ROOT / out["spec"]["case"]).with_overrides(out["overrides"])
+    v = out["summary"]["verification"]
+    toughness = case["rock.fracture_toughness"] * v["toughness_factor"]
+    e_prime = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
+    references = [analytical.kgd_transition(
+        e_prime, analytical.scaled_toughness(toughness * factor),
+        analytical.scaled_viscosity(case["fluid.viscosity"]), 2 * case["wells"][0]["rate"])
+        for factor in (1.0, 1.02)]
+    reference = references[0]
+    t_eff = out["columns"]["effective_time"][-1]
+    length, ell = reference.half_length(t_eff), case["damage.length_scale"]
+    s = np.linspace(0.0, length, 40001)[:-1]
+    pressure = reference.net_pressure(s, t_eff)
+    ratios = {}
+    for label, cut in (("none", 0.0), ("l", ell), ("2l", 2 * ell)):
+        held = np.where(s > length - cut, np.interp(length - cut, s, pressure), pressure)
+        ratios[label] = analytical.crack_stress_intensity(s, held, length) / toughness
+    sensitivity = math.log(references[1].half_length(t_eff) / length) / math.log(1.02)
+    return {"effective_time_s": t_eff, "reference_half_length_m": length,
+            "K_I_over_K_eff": ratios, "length_sensitivity": sensitivity}
+
+
 def digest(out: dict) -> dict:
     v = out["summary"]["verification"]
     return {"name": out["name"], "ranks": out["ranks"], "dofs": out["summary"]["dofs"],
@@ -125,6 +163,8 @@ def compute(jobs: int) -> dict:
     order = sorted(range(len(grid)), key=lambda i: (-grid[i][0], CASES[grid[i][1]][1]))
     outs = C.run_specs([specs[i] for i in order], jobs, label=NAME)
     runs = [digest(outs[order.index(i)]) for i in range(len(specs))]
+    for i, run in enumerate(runs):  # the transition runs only (not kgd_leakoff's)
+        run["tip_suction"] = tip_suction(outs[order.index(i)])
     launcher = None if C.under_mpiexec() else C.mpiexec()
     parallel = None
     if launcher is not None:  # the demo

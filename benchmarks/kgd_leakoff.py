@@ -10,7 +10,7 @@ inlet opening and pressure of the toughness-dominated leak-off vertex K̃ at K_e
 for information (no tolerance in the issue). The fluid efficiency (stored/injected) says how
 close the run is to the limit (0: all leaked).
 
-    .venv/bin/python benchmarks/kgd_leakoff.py --jobs 2     # ~40 min on 2 cores
+    .venv/bin/python benchmarks/kgd_leakoff.py --jobs 2     # ~55 min on 2 cores (the 5 mm run)
 """
 
 from __future__ import annotations

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from kgd import fluid_and_mesh
 from report import figure, measured, missing, pct, table
 
@@ -31,6 +32,15 @@ def _absent(res) -> str:
     return ("*Out of date:* the stored results (benchmarks/results/kgd.json) were written by "
             "an older benchmarks/kgd.py (before the caps default and the LEFM check); "
             "`.venv/bin/python benchmarks/kgd.py --jobs 2` (or `make bench`) rewrites them.\n")
+
+
+def late_mean_error(run: dict, key: str = "half_length",
+                    reference: str = "half_length_reference") -> float:
+    """The signed mean relative error over the compared second half (t >= t_end/2)."""
+    c = run["columns"]
+    t = np.asarray(c["time"], dtype=float)
+    late = t >= 0.5 * t[-1]
+    return float(np.mean(np.asarray(c[key])[late] / np.asarray(c[reference])[late] - 1))
 
 
 def summary_rows(res) -> list[list[str]]:
@@ -76,15 +86,20 @@ def validation_section(res) -> str:
         e, n, lefm = r["max_relative_errors"], r.get("nominal_errors") or {}, r["lefm"]
         rows.append([r["name"], f"{r['K_m']:.2f} ({r['K_m_effective']:.2f})", r["regime"]]
                     + [pct(e[k], 1) for k, _ in QUANTITIES]
+                    + [f"{100 * late_mean_error(r):+.1f} %"]
                     + [" / ".join(pct(n[k], 0) for k, _ in QUANTITIES) if n else "–",
                        f"{lefm['K_I_over_K_eff']:.3f}", f"{lefm['inlet_opening_over_sharp']:.3f}",
                        f"{r['mass_balance_error_max']:.0e}", str(r["steps"]),
-                       "yes" if r["passed"] else "**no**"])
+                       f"{r['wall_s']:.0f}", "yes" if r["passed"] else "**no**"])
     out.append(table(["fluid, mesh", "K_m (K_eff)", "regime", "l", "w(0)", "p(0)",
-                      "nominal K_IC: l / w / p", "K_I / K_eff", "w(0) / sharp", "mass balance",
-                      "steps", "passed"], rows) + "\n")
+                      "l, mean", "nominal K_IC: l / w / p", "K_I / K_eff", "w(0) / sharp", "mass balance",
+                      "steps", "wall [s]", "passed"], rows) + "\n")
     out.append(
-        "The last two columns check the final state against LEFM with its own pressure "
+        "l, w(0), p(0): the largest relative errors over the second half (what the "
+        "tolerances apply to); l, mean: the signed mean error of l there (the tip advances "
+        "in bursts, so the largest error is a peak of that stick-slip); wall: each run's on "
+        "one rank, two runs at a time on the two cores. "
+        "The K_I and w(0) columns check the final state against LEFM with its own pressure "
         "(`lefm_check` in benchmarks/kgd.py, `crack_stress_intensity` and "
         "`crack_centre_opening` in hfcoupled/analytical.py): K_I = 2 sqrt(l/π) ∫ p(s) ds / "
         "sqrt(l² − s²), the stress intensity of the computed net pressure on a crack of the "
@@ -125,25 +140,59 @@ def validation_section(res) -> str:
         f"{fluid} " + " → ".join(" / ".join(pct(r["max_relative_errors"][k], 1)
                                            for k, _ in QUANTITIES) for r in runs)
         for fluid, runs in fluids.items())
+    means = "; ".join(f"{fluid} " + " → ".join(f"{100 * late_mean_error(r):+.1f} %" for r in runs)
+                      for fluid, runs in fluids.items())
     resolutions = " → ".join(fluid_and_mesh(r["name"])[1] for r in next(iter(fluids.values())))
     out.append(
         "**Resolution.** From "
-        f"{resolutions} (l/ℓ doubled; l / w(0) / p(0)): {pairs}. The inlet opening is "
-        f"{1 - w_hi:.1%}–{1 - w_lo:.1%} below the sharp crack's of the same l and pressure "
-        "(the last column), and the tip advances in bursts of a cell or two (stick-slip, "
-        "largest for the toughness-dominated crack: the errors above are its peaks; the "
-        "figure shows them). Measured by hand with this version's code (500 cP): over 40 s "
-        "(l/ℓ ≤ 15) the errors were 7.3 / 8.4 / 6.8 % at h = ℓ = 1 cm and 5.6 / 6.8 / 6.8 % "
-        "at h = ℓ/2 (K_I = 0.998 K_eff): at that l/ℓ halving h alone changes little, and no "
-        "mesh met the tolerances, hence the demo's 120 s. w(0) and p(0) approach the "
-        "reference as l/ℓ grows; the band's tip region (about 2ℓ) holds the fluid at the tip "
-        "vertex's pressure where the reference's drops to suction within the last few per "
-        "cent of l. l does less: the 500 cP crack stays 3–5 % long on both meshes, and it is "
-        "that long (the energy it dissipated, over G_c,eff, is 0.303 m with ℓ = 5 mm, its "
-        "measured l 0.297 m). Open; a candidate: the cracks leave the embedded line by a row "
-        "of vertices (on the demo's mesh half of Γ_h's vertices, up to 1.6 cm off), and where "
-        "Γ_h steps between rows its aperture dips (ℓ = 5 mm: 25 µm at a vertex between 42 "
-        "and 35 µm), so that the fluid there fills less than the band opens.\n")
+        f"{resolutions} (l/ℓ doubled; largest errors of l / w(0) / p(0)): {pairs}. The mean "
+        f"error of l over the second half: {means}. The inlet opening is "
+        f"{1 - w_hi:.1%}–{1 - w_lo:.1%} below a sharp crack's of the same l and pressure "
+        "(the w(0) / sharp column): the band is a little stiffer than the crack it stands "
+        "for, which accounts for part of the low w(0) everywhere.\n")
+    suction = "; ".join(
+        f"{r['name']}: {r['tip_suction']['K_I_over_K_eff']['l']:.3f} / "
+        f"{r['tip_suction']['K_I_over_K_eff']['2l']:.3f} "
+        f"(d ln l / d ln K' = {r['tip_suction']['length_sensitivity']:.2f})"
+        for r in res["runs"])
+    implied = ", ".join(
+        f"{-100 * r['tip_suction']['length_sensitivity'] * (r['tip_suction']['K_I_over_K_eff']['l'] - 1):+.1f} %"
+        for r in res["runs"])
+    out.append(
+        "**The viscous cracks' excess length (open).** The cracks grow at K_eff (the K_I "
+        "column), and the excess length is viscous: the toughness-dominated crack is not long "
+        "on average. It falls slowly with ℓ (the mean errors above) and with Δt: the demo with "
+        "Δt_max = 1 s and Δt₁ = 0.5 s instead of 2 s and 1 s (backward Euler) gave l / w(0) "
+        "/ p(0) 5.2 / 4.9 / 3.6 % instead of 5.8 / 5.5 / 4.1 %, l 0.3–0.6 points closer over "
+        "the whole run, and BDF2 (`time.scheme = \"bdf2\"`) on the demo's steps 5.1 / 5.0 / "
+        "3.9 % (measured by hand, git 6940903): the time discretisation's share is about half a "
+        "point. A candidate is the tip: the reference's net pressure drops to suction within "
+        "the last per cent of l (the fluid must still reach the tip, where w → 0), and a band "
+        "cannot carry that drop over its tip region, about 2ℓ. The reference's own pressure "
+        "with its last ℓ (2ℓ) held at its value at l − ℓ (l − 2ℓ) gives K_I / K_eff = "
+        f"{suction} (`tip_suction` in benchmarks/kgd.py, at each run's final t_eff): the "
+        "suction the band misses grows with the viscosity and vanishes toward the K vertex. Read "
+        "as a toughness deficit (−sensitivity × excess over ℓ), though, it would lengthen the "
+        f"cracks by only {implied} (the table's order), less than the mean excess in every "
+        "viscous run; if "
+        "the tip is the cause, it "
+        "acts through the flow (the fluid reaching the tip region at a higher pressure), which "
+        "these numbers do not measure.\n")
+    tough = [r for r in res["runs"] if r["K_m"] >= 4]
+    if tough:
+        out.append(
+            "**The toughness-dominated crack (open).** "
+            + "; ".join(f"{r['name']}: l {100 * late_mean_error(r):+.1f} %, w(0) "
+                        f"{100 * late_mean_error(r, 'well_aperture_0', 'inlet_opening_reference'):+.1f} % "
+                        f"on average, {int(sum(r['columns']['staggered_iterations']))} staggered "
+                        f"iterations, {int(sum(r['columns']['cutbacks']))} cut-backs"
+                        for r in tough)
+            + ". This crack is short, not long, and shorter with ℓ halved: at the K vertex "
+            "l ∝ K'^(−2/3), so it behaves as if it were tougher than K_eff, though the "
+            "stress intensity of its final pressure is at K_eff (the K_I column). Its tip "
+            "advances in the largest bursts (it sticks until the band breaks, then jumps "
+            "cells), which the largest errors record. The K vertex's tolerances (l 3 %, w(0) and "
+            "p(0) 5 %) are not met on either mesh; open.\n")
     out.append(
         "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
         "net pressure over the AT1 strength σ_c = sqrt(3 G_c E/(8ℓ)) is p(0)/σ_c = "

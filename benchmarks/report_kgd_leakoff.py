@@ -54,5 +54,16 @@ def validation_section(res) -> str:
         "initially held) over the second half: the closer to 0, the closer the run is to the "
         "limit, which has none. Carter's leak of a vertex is limited to what reaches it "
         "(hfcoupled/lubrication.py): without that the run did not get past breakdown.\n")
+    starts = ", ".join(
+        f"{r['name']} {100 * (r['columns']['half_length'][0] / r['columns']['half_length_reference'][0] - 1):+.1f} %"
+        for r in res["runs"])
+    out.append(
+        "**The initial crack.** The case's initial crack age T is the limit's age at the "
+        "initial Γ_h of the demo's mesh; Γ_h's initial extent depends on ℓ (the drawn crack "
+        "plus the band's reach), so at t = 0 l is off the reference by " + starts + ". A "
+        "crack that starts short catches up with faces younger than the limit's, which have "
+        "leaked less (Carter: the leaked volume of a face grows as sqrt(t − t_0)), and "
+        "overshoots (the ℓ = 5 mm run: up to +6 % mid-run). The benchmark should give each "
+        "mesh the limit's age at its own initial Γ_h (open).\n")
     out.append(measured(res))
     return "\n".join(out)
