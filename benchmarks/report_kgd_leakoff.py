@@ -58,12 +58,12 @@ def validation_section(res) -> str:
         f"{r['name']} {100 * (r['columns']['half_length'][0] / r['columns']['half_length_reference'][0] - 1):+.1f} %"
         for r in res["runs"])
     out.append(
-        "**The initial crack.** The case's initial crack age T is the limit's age at the "
-        "initial Γ_h of the demo's mesh; Γ_h's initial extent depends on ℓ (the drawn crack "
-        "plus the band's reach), so at t = 0 l is off the reference by " + starts + ". A "
-        "crack that starts short catches up with faces younger than the limit's, which have "
-        "leaked less (Carter: the leaked volume of a face grows as sqrt(t − t_0)), and "
-        "overshoots (the ℓ = 5 mm run: up to +6 % mid-run). The benchmark should give each "
-        "mesh the limit's age at its own initial Γ_h (open).\n")
+        "**The initial crack (not the cause).** The case's initial crack age T is the limit's "
+        "age at the initial Γ_h of the demo's mesh; Γ_h's initial extent depends on ℓ (the "
+        "drawn crack plus the band's reach), so at t = 0 l is off the reference by " + starts
+        + ". That is not why the ℓ = 5 mm crack runs ahead of the limit later: the same run "
+        "with T = 7.32 s, the limit's age at its own initial Γ_h (0.0563 m; l at t = 0 on the "
+        "reference), was +4.2, +6.1, +6.6 % off at t = 6.7, 10.1, 14.1 s, more than this run "
+        "(+2.9 % at 14.1 s; measured by hand, git 61b184a, stopped there). Open.\n")
     out.append(measured(res))
     return "\n".join(out)
