@@ -99,10 +99,9 @@ def tip_suction(out: dict) -> dict:
     that drop, it holds the fluid near the tip at about its tip vertex's pressure. K_I / K_eff
     of the reference's own pressure at the run's final t_eff (1 up to quadrature: the reference
     grows at K_eff) and with the pressure over its last ℓ and 2ℓ held at its value at l − ℓ
-    (resp. l − 2ℓ): how much tougher than K_eff the crack band must be to mimic the reference,
-    or, since it grows at K_eff, how much the band's crack runs ahead with the same fluid.
-    ``length_sensitivity``: d ln l / d ln K' of the reference at the same t_eff, to read such
-    a toughness excess as a length (it is -2/3 at the K vertex, 0 at the M vertex)."""
+    (resp. l − 2ℓ): the load on the tip that the band's missing suction adds, as a multiple of
+    K_eff. ``length_sensitivity``: d ln l / d ln K' of the reference at the same t_eff, to read
+    such an excess as a change of length (−2/3 at the K vertex, 0 at the M vertex)."""
     from hfcoupled import analytical, config
     from hfcoupled.damage import plane_strain_modulus
 

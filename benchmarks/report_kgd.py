@@ -9,6 +9,7 @@ from report import figure, measured, missing, pct, table
 NAME = "kgd"
 SECTION = "[KGD](#fracture-kgd-hydraulic-fractures-from-one-well)"
 TITLE = "## Fracture: KGD — hydraulic fractures from one well\n"
+OPENING = ("well_aperture_0", "inlet_opening_reference")  # late_mean_error's columns
 QUANTITIES = (("half_length", "l"), ("inlet_opening", "w(0)"), ("inlet_net_pressure", "p(0)"))
 
 
@@ -92,8 +93,8 @@ def validation_section(res) -> str:
                        f"{r['mass_balance_error_max']:.0e}", str(r["steps"]),
                        f"{r['wall_s']:.0f}", "yes" if r["passed"] else "**no**"])
     out.append(table(["fluid, mesh", "K_m (K_eff)", "regime", "l", "w(0)", "p(0)",
-                      "l, mean", "nominal K_IC: l / w / p", "K_I / K_eff", "w(0) / sharp", "mass balance",
-                      "steps", "wall [s]", "passed"], rows) + "\n")
+                      "l, mean", "nominal K_IC: l / w / p", "K_I / K_eff", "w(0) / sharp",
+                      "mass balance", "steps", "wall [s]", "passed"], rows) + "\n")
     out.append(
         "l, w(0), p(0): the largest relative errors over the second half (what the "
         "tolerances apply to); l, mean: the signed mean error of l there (the tip advances "
@@ -140,7 +141,8 @@ def validation_section(res) -> str:
         f"{fluid} " + " → ".join(" / ".join(pct(r["max_relative_errors"][k], 1)
                                            for k, _ in QUANTITIES) for r in runs)
         for fluid, runs in fluids.items())
-    means = "; ".join(f"{fluid} " + " → ".join(f"{100 * late_mean_error(r):+.1f} %" for r in runs)
+    means = "; ".join(f"{fluid} " + " → ".join(f"{100 * late_mean_error(r):+.1f} %"
+                                               for r in runs)
                       for fluid, runs in fluids.items())
     resolutions = " → ".join(fluid_and_mesh(r["name"])[1] for r in next(iter(fluids.values())))
     out.append(
@@ -156,8 +158,8 @@ def validation_section(res) -> str:
         f"(d ln l / d ln K' = {r['tip_suction']['length_sensitivity']:.2f})"
         for r in res["runs"])
     implied = ", ".join(
-        f"{-100 * r['tip_suction']['length_sensitivity'] * (r['tip_suction']['K_I_over_K_eff']['l'] - 1):+.1f} %"
-        for r in res["runs"])
+        f"{-100 * x['length_sensitivity'] * (x['K_I_over_K_eff']['l'] - 1):+.1f} %"
+        for x in (r["tip_suction"] for r in res["runs"]))
     out.append(
         "**The viscous cracks' excess length (open).** The cracks grow at K_eff (the K_I "
         "column), and the excess length is viscous: the toughness-dominated crack is not long "
@@ -174,16 +176,14 @@ def validation_section(res) -> str:
         "suction the band misses grows with the viscosity and vanishes toward the K vertex. Read "
         "as a toughness deficit (−sensitivity × excess over ℓ), though, it would lengthen the "
         f"cracks by only {implied} (the table's order), less than the mean excess in every "
-        "viscous run; if "
-        "the tip is the cause, it "
-        "acts through the flow (the fluid reaching the tip region at a higher pressure), which "
-        "these numbers do not measure.\n")
+        "viscous run; if the tip is the cause, it acts through the flow (the fluid reaching "
+        "the tip region at a higher pressure), which these numbers do not measure.\n")
     tough = [r for r in res["runs"] if r["K_m"] >= 4]
     if tough:
         out.append(
             "**The toughness-dominated crack (open).** "
             + "; ".join(f"{r['name']}: l {100 * late_mean_error(r):+.1f} %, w(0) "
-                        f"{100 * late_mean_error(r, 'well_aperture_0', 'inlet_opening_reference'):+.1f} % "
+                        f"{100 * late_mean_error(r, *OPENING):+.1f} % "
                         f"on average, {int(sum(r['columns']['staggered_iterations']))} staggered "
                         f"iterations, {int(sum(r['columns']['cutbacks']))} cut-backs"
                         for r in tough)

@@ -55,8 +55,8 @@ def validation_section(res) -> str:
         "limit, which has none. Carter's leak of a vertex is limited to what reaches it "
         "(hfcoupled/lubrication.py): without that the run did not get past breakdown.\n")
     starts = ", ".join(
-        f"{r['name']} {100 * (r['columns']['half_length'][0] / r['columns']['half_length_reference'][0] - 1):+.1f} %"
-        for r in res["runs"])
+        f"{r['name']} {100 * (c['half_length'][0] / c['half_length_reference'][0] - 1):+.1f} %"
+        for r, c in ((r, r["columns"]) for r in res["runs"]))
     out.append(
         "**The initial crack (not the cause).** The case's initial crack age T is the limit's "
         "age at the initial Γ_h of the demo's mesh; Γ_h's initial extent depends on ℓ (the "
