@@ -191,7 +191,10 @@ def validation_section(res) -> str:
             "l ∝ K'^(−2/3), so it behaves as if it were tougher than K_eff, though the "
             "stress intensity of its final pressure is at K_eff (the K_I column). Its tip "
             "advances in the largest bursts (it sticks until the band breaks, then jumps "
-            "cells), which the largest errors record. The K vertex's tolerances (l 3 %, w(0) and "
+            "cells), which the largest errors record. Not the staggered loop's stopping rule: "
+            "with damage.tolerance = 1e-5 instead of 1e-4 the 1 cm run's l stayed within "
+            "0.03 % of this one up to t = 89 s (1.3 × the staggered iterations; measured by "
+            "hand, git 387bb22, stopped there). The K vertex's tolerances (l 3 %, w(0) and "
             "p(0) 5 %) are not met on either mesh; open.\n")
     out.append(
         "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
