@@ -37,10 +37,10 @@ def _absent(res) -> str:
 
 def late_mean_error(run: dict, key: str = "half_length",
                     reference: str = "half_length_reference") -> float:
-    """The signed mean relative error over the compared second half (t >= t_end/2)."""
+    """The signed mean relative error over the times the verification compares (its
+    compared_from_s on: the second half)."""
     c = run["columns"]
-    t = np.asarray(c["time"], dtype=float)
-    late = t >= 0.5 * t[-1]
+    late = np.asarray(c["time"], dtype=float) >= run["compared_from_s"]
     return float(np.mean(np.asarray(c[key])[late] / np.asarray(c[reference])[late] - 1))
 
 
