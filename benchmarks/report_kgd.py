@@ -178,7 +178,7 @@ def validation_section(res) -> str:
         f"cracks by only {implied} (the table's order), less than the mean excess in every "
         "viscous run; if the tip is the cause, it acts through the flow (the fluid reaching "
         "the tip region at a higher pressure), which these numbers do not measure.\n")
-    tough = [r for r in res["runs"] if r["K_m"] >= 4]
+    tough = [r for r in res["runs"] if r["regime"].startswith("toughness-dominated")]
     if tough:
         out.append(
             "**The toughness-dominated crack (open).** "

@@ -54,9 +54,11 @@ def validation_section(res) -> str:
         "initially held) over the second half: the closer to 0, the closer the run is to the "
         "limit, which has none. Carter's leak of a vertex is limited to what reaches it "
         "(hfcoupled/lubrication.py): without that the run did not get past breakdown.\n")
-    starts = ", ".join(
-        f"{r['name']} {100 * (c['half_length'][0] / c['half_length_reference'][0] - 1):+.1f} %"
-        for r, c in ((r, r["columns"]) for r in res["runs"]))
+    def start_error(run: dict) -> float:  # l against the reference at t = 0
+        c = run["columns"]
+        return c["half_length"][0] / c["half_length_reference"][0] - 1
+
+    starts = ", ".join(f"{r['name']} {100 * start_error(r):+.1f} %" for r in res["runs"])
     out.append(
         "**The initial crack (not the cause).** The case's initial crack age T is the limit's "
         "age at the initial Γ_h of the demo's mesh; Γ_h's initial extent depends on ℓ (the "
