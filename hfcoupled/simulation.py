@@ -360,7 +360,14 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
         return report.stopped or (stop_length > 0 and table.column("crack_length")[-1]
                                   > stop_length)
 
-    report = solve(problem.apply_load)
+    try:  # the initial load has no time step to cut back
+        report = solve(problem.apply_load)
+        if not np.all(np.isfinite(problem.state.x.array)):
+            raise FloatingPointError("non-finite values in the solution")
+    except (RuntimeError, FloatingPointError) as error:
+        raise SimulationError(f"the initial state (step 0, t = 0 s: the in-situ stress, the "
+                              f"initial cracks' pressure and the loads at t = 0, applied at "
+                              f"once) failed: {error}") from error
     problem.commit_step()
     record(0, 0.0, 0.0, report, 0)
     fields.write(0.0)

@@ -361,6 +361,27 @@ def test_existing_output_directory_refused_then_replaced(tiny, capsys):
     assert config.load(out / "case.toml").values == config.load(tiny).values
 
 
+def test_failed_initial_state_is_a_simulation_error(tiny, capsys, monkeypatch):
+    """A solver failure at t = 0 (no step to cut back) ends the run as one of the time
+    loop's: a message, exit status 1, error.txt in the staging directory, no traceback."""
+    from hfcoupled.poroelasticity import Poroelasticity
+
+    def failing_load(self):
+        raise RuntimeError("injected solver failure")
+
+    monkeypatch.setattr(Poroelasticity, "apply_load", failing_load)
+    out = tiny.parent / "out"
+    status, stdout, err, others = call(["run", tiny, "-o", out, "--quiet", "--overwrite"],
+                                       capsys)
+    assert status == 1
+    assert err.startswith("hfcoupled: simulation failed: the initial state (step 0, t = 0 s")
+    assert err.rstrip().endswith("failed: injected solver failure")
+    assert stdout == "" and others == ""
+    assert not out.exists()
+    error = (tiny.parent / ".out.partial" / "error.txt").read_text()
+    assert error.startswith("SimulationError: the initial state")
+
+
 def test_failed_run_leaves_final_directory_and_staging_with_error(tiny, capsys, monkeypatch):
     from hfcoupled.poroelasticity import Poroelasticity
 
