@@ -101,6 +101,17 @@ def _nonnegative(v):
     return v >= 0
 
 
+def _is_profile(value) -> bool:
+    """[[distance (m), pressure (Pa)], ...]: finite numbers, distances >= 0 increasing."""
+    pairs = isinstance(value, list) and all(
+        isinstance(e, list) and len(e) == 2 and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+            for x in e) for e in value)
+    distances = [e[0] for e in value] if pairs else []
+    return pairs and all(x >= 0 for x in distances) and all(
+        b > a for a, b in zip(distances, distances[1:]))
+
+
 def _keys() -> list[Key]:
     K = Key
     keys = [
@@ -266,6 +277,14 @@ def _keys() -> list[Key]:
           "the opening it gives). Default: insitu.pore_pressure. A crack held closed has no "
           "fluid to conduct: give a pressure that opens it (below its breakdown).",
           _nonnegative, derived=lambda c: c["insitu.pore_pressure"]),
+        K("fracture.initial_pressure_profile", list, [], "m, Pa",
+          "array of [distance, pressure] pairs, distances >= 0 increasing",
+          "Fluid pressure in the initial cracks at t = 0 as a function of the distance from "
+          "the nearest well (absolute; linear in between, the last pressure beyond): an "
+          "initial crack that already holds a flowing fluid (e.g. a self-similar solution's "
+          "pressure, whose near-tip suction may be below zero). Replaces "
+          "fracture.initial_pressure; [] (default): the uniform fracture.initial_pressure.",
+          lambda v: _is_profile(v)),
         K("fracture.pressure_stabilization", float, 1.0, "-", ">= 0",
           "β of the fracture-pressure stabilisation ∫ β h² ℓ/E' ∂(p_f − p_f^n) ∂q ds "
           "(hfcoupled/lubrication.py): it damps the vertex-to-vertex pressure modes that a "
@@ -709,7 +728,7 @@ def _fracture_checks(case: "Case") -> list[str]:
                       "'pressure': the leak-off needs the fluid balance of fracture.flow = "
                       "'lubrication'")
     if flow == "none":
-        for name in ("wells", "leakoff.model"):
+        for name in ("wells", "leakoff.model", "fracture.initial_pressure_profile"):
             if name in case.explicit and c[name] not in ([], "none"):
                 errors.append(f"{name} = {c[name]!r} is not allowed with fracture.flow = 'none': "
                               "set fracture.flow = 'lubrication' for fluid in the fractures")
@@ -719,6 +738,9 @@ def _fracture_checks(case: "Case") -> list[str]:
                       "the fractures are the damage field's")
     if not c["wells"] and flow == "lubrication":
         errors.append("fracture.flow = 'lubrication' needs at least one entry in wells")
+    elif not c["wells"] and c["fracture.initial_pressure_profile"]:
+        errors.append("fracture.initial_pressure_profile needs at least one entry in wells: "
+                      "its distances are from the nearest well")
     if c["wells"] and flow == "pressure":
         errors.append("wells is not allowed with fracture.flow = 'pressure' (no flow): use "
                       "fracture.flow = 'lubrication'")

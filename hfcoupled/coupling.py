@@ -420,7 +420,8 @@ class HydraulicFracture(Poroelasticity):
                  reach: float, tip_radius: float, smoothing: float = 0.0,
                  tip_load: str = "caps",
                  core: float = 0.0, core_margin: float = 0.0,
-                 initial_fracture_pressure: float = 0.0, initial_age: float = 0.0,
+                 initial_fracture_pressure: float = 0.0, initial_pressure_profile=(),
+                 initial_age: float = 0.0,
                  pressure_stabilization: float = 0.0, fixed_pressure: bool = False, seeds=(),
                  options_prefix: str = "biot_", fracture_linear_solver: str = "mumps",
                  **kwargs):
@@ -462,6 +463,8 @@ class HydraulicFracture(Poroelasticity):
         self.tip_load = tip_load  # faces | caps: the fluid's volume and load at the tips
         self.core, self.core_margin = core, core_margin  # m, see broken_segments
         self.initial_fracture_pressure = initial_fracture_pressure  # Pa, absolute
+        # [(distance from the nearest well (m), absolute pressure (Pa))]; () for uniform
+        self.initial_pressure_profile = np.array(initial_pressure_profile, dtype=float)
         self.initial_age = initial_age  # s, how long the initial Γ_h has leaked (Carter)
         self.fixed_pressure = fixed_pressure
         self.pressure_stabilization = pressure_stabilization  # β ℓ/E' (m/Pa), lubrication.py
@@ -558,10 +561,22 @@ class HydraulicFracture(Poroelasticity):
             self.rebuilds += 1
         else:
             flow.arrival[:] = self.initial_arrival(gamma.points)
-            flow.pressure.x.array[:] = self.initial_fracture_pressure - self.initial_pore_pressure
+            flow.pressure.x.array[:] = self.initial_pressure(gamma.points) \
+                - self.initial_pore_pressure
             flow.previous_pressure.x.array[:] = flow.pressure.x.array
         self._create_snes()
         return True
+
+    def initial_pressure(self, points: np.ndarray) -> np.ndarray:
+        """p_f (Pa, absolute) at t = 0 at the initial Γ_h's vertices at ``points`` (m): the
+        uniform initial pressure, or the profile's at their distance from the nearest well
+        (linear in between, its end values beyond)."""
+        profile = self.initial_pressure_profile
+        if not len(profile):
+            return np.full(len(points), self.initial_fracture_pressure)
+        wells = np.array([w.position for w in self.wells], dtype=float).reshape(-1, 2)
+        distance = np.linalg.norm(points[:, None, :] - wells[None], axis=-1).min(axis=1)
+        return np.interp(distance, profile[:, 0], profile[:, 1])
 
     def initial_arrival(self, points: np.ndarray) -> np.ndarray:
         """t_0 (s) of the initial Γ_h's vertices at ``points`` (m): reached ``initial_age``

@@ -136,6 +136,30 @@ def test_monolithic_jacobian_is_exact(fluid):
     assert max(errors) < 1e-6
 
 
+def test_initial_pressure_profile_is_set_on_the_initial_fracture():
+    """fracture.initial_pressure_profile: p_f at t = 0 at each vertex of the initial Γ_h is
+    the profile's at its distance from the well (linear in between, the last value beyond,
+    the tips past the drawn crack's end), and the initial fluid volume is the opening it
+    gives: less than under the profile's highest pressure everywhere, more than under its
+    lowest."""
+    profile = [[0.0, 0.6e6], [0.5 * A, 0.45e6], [A, 0.2e6]]
+    volumes = {}
+    for name, extra in [("profile", {"fracture__initial_pressure_profile": profile}),
+                        ("high", {"fracture__initial_pressure": 0.6e6}),
+                        ("low", {"fracture__initial_pressure": 0.2e6})]:
+        problem, field = simulation.build_problem(config.from_dict(plate(**extra)))
+        hfcoupled.coupling.staggered(problem, field, problem.apply_load, 1e-4, 200)
+        problem.commit_step()
+        volumes[name] = problem.initial_volume
+        if name == "profile":
+            gamma = problem.gamma
+            distance = np.linalg.norm(gamma.points - (1.0, 1.0), axis=1)
+            expected = np.interp(distance, *np.array(profile).T)
+            assert np.allclose(problem.flow.pressure.x.array, expected, rtol=1e-12, atol=0)
+            assert problem.comm.allreduce(int((distance > A).sum())) > 0  # tips past A
+    assert volumes["low"] < volumes["profile"] < volumes["high"]
+
+
 @pytest.mark.parametrize("leakoff", [{"leakoff__model": "none"}, {"leakoff__model": "carter",
                                           "leakoff__carter_coefficient": 1e-6},
                                       {"leakoff__model": "carter",
