@@ -204,8 +204,17 @@ def validation_section(res) -> str:
         "crack raises it higher still. Two trials (K_IC = 0.5 MPa m^0.5, ℓ = h = 5 mm, σ_c = "
         "4.2 MPa; initial cracks of 0.05 m at 1 MPa and of 0.15 m at 0.75 MPa) reached 8.4 and "
         "5.0 MPa at the well in their first steps, and their staggered iterations did not "
-        "converge at breakdown (max |Δd| 0.1 and 0.06 after 200 iterations). Carter leak-off "
-        "has its own section below.\n")
+        "converge at breakdown (max |Δd| 0.1 and 0.06 after 200 iterations). At h = ℓ = 1 cm "
+        "(σ_c = 3.06 MPa; by hand, git 8e02ce8): a 0.6 m crack at rest, inflated by the "
+        "injection (it holds the fluid of the vertex at 0.22 m), damaged the band's flanks "
+        "3–4.6 ℓ off its line under the pressure front (p(0) 0.8–0.9 σ_c) until its staggered "
+        "iterations failed at t ≈ 45 s; started instead from the vertex's own state at "
+        "l0 = 100 ℓ (fracture.initial_pressure_profile) it breaks down at once: the vertex's "
+        "suction zone is the last 5 % of l (its pressure crosses zero at ξ = 0.950), inside "
+        "the band's reach, and the profile with its suction cut off at −3 to 0 MPa has a "
+        "stress intensity of 1.7–2.6 K_eff. An M-vertex benchmark needs l/ℓ of about 200–500 "
+        "(a suction zone of 10–25 ℓ, p(0)/σ_c = 0.39–0.25). Carter leak-off has its own "
+        "section below.\n")
     out.append(measured(res))
     return "\n".join(out)
 
