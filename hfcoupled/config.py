@@ -282,8 +282,9 @@ def _keys() -> list[Key]:
           "Fluid pressure in the initial cracks at t = 0 as a function of the distance from "
           "the nearest well (absolute; linear in between, the last pressure beyond): an "
           "initial crack that already holds a flowing fluid (e.g. a self-similar solution's "
-          "pressure, whose near-tip suction may be below zero). Replaces "
-          "fracture.initial_pressure; [] (default): the uniform fracture.initial_pressure.",
+          "pressure, whose near-tip suction may be below zero). Give it instead of "
+          "fracture.initial_pressure; fracture.flow = 'lubrication' only. [] (default): the "
+          "uniform fracture.initial_pressure.",
           lambda v: _is_profile(v)),
         K("fracture.pressure_stabilization", float, 1.0, "-", ">= 0",
           "β of the fracture-pressure stabilisation ∫ β h² ℓ/E' ∂(p_f − p_f^n) ∂q ds "
@@ -738,9 +739,13 @@ def _fracture_checks(case: "Case") -> list[str]:
                       "the fractures are the damage field's")
     if not c["wells"] and flow == "lubrication":
         errors.append("fracture.flow = 'lubrication' needs at least one entry in wells")
-    elif not c["wells"] and c["fracture.initial_pressure_profile"]:
-        errors.append("fracture.initial_pressure_profile needs at least one entry in wells: "
-                      "its distances are from the nearest well")
+    if c["fracture.initial_pressure_profile"] and "fracture.initial_pressure" in case.explicit:
+        errors.append("fracture.initial_pressure and fracture.initial_pressure_profile are both "
+                      "given: give one (the profile replaces the uniform pressure)")
+    if flow == "pressure" and c["fracture.initial_pressure_profile"]:
+        errors.append("fracture.initial_pressure_profile is not allowed with fracture.flow = "
+                      "'pressure': its distances are from the nearest well (fracture.flow = "
+                      "'lubrication')")
     if c["wells"] and flow == "pressure":
         errors.append("wells is not allowed with fracture.flow = 'pressure' (no flow): use "
                       "fracture.flow = 'lubrication'")

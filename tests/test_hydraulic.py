@@ -147,7 +147,10 @@ def test_initial_pressure_profile_is_set_on_the_initial_fracture():
     for name, extra in [("profile", {"fracture__initial_pressure_profile": profile}),
                         ("high", {"fracture__initial_pressure": 0.6e6}),
                         ("low", {"fracture__initial_pressure": 0.2e6})]:
-        problem, field = simulation.build_problem(config.from_dict(plate(**extra)))
+        table = plate(**extra)
+        if name == "profile":
+            del table["fracture"]["initial_pressure"]  # one or the other
+        problem, field = simulation.build_problem(config.from_dict(table))
         hfcoupled.coupling.staggered(problem, field, problem.apply_load, 1e-4, 200)
         problem.commit_step()
         volumes[name] = problem.initial_volume
