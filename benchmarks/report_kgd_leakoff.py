@@ -66,6 +66,14 @@ def validation_section(res) -> str:
         + ". That is not why the ℓ = 5 mm crack runs ahead of the limit later: the same run "
         "with T = 7.32 s, the limit's age at its own initial Γ_h (0.0563 m; l at t = 0 on the "
         "reference), was +4.2, +6.1, +6.6 % off at t = 6.7, 10.1, 14.1 s, more than this run "
-        "(+2.9 % at 14.1 s; measured by hand, git 61b184a, stopped there). Open.\n")
+        "(+2.9 % at 14.1 s; measured by hand, git 61b184a, stopped there). Nor the initial "
+        "crack's length: drawn 0.0574 m long at ℓ = 5 mm, so that its initial Γ_h (0.0637 m) "
+        "is the reference's at t = 0 (−0.2 %), the run's l was up to 6.5 % off over the second "
+        "half (5.8 % with the 0.05 m crack). The limiter removes about the same share of "
+        "Carter's leak on both meshes (6.6 % at 1 cm, 7.5 % at 5 mm, 6.2 % with the longer "
+        "crack; a probe of each accepted step's leak before and after it), yet the 5 mm cracks "
+        "leak 9 % less in all (2.00e-4 against 2.19e-4 m² by t = 60 s) while they are longer; "
+        "a limiter that acts less (δ = 0.02) made the 1 cm crack 7 % short by t = 11 s. "
+        "(Measured by hand, git 2d8384a.) Open.\n")
     out.append(measured(res))
     return "\n".join(out)
