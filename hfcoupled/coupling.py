@@ -574,9 +574,12 @@ class HydraulicFracture(Poroelasticity):
         profile = self.initial_pressure_profile
         if not len(profile):
             return np.full(len(points), self.initial_fracture_pressure)
+        return np.interp(self._well_distance(points), profile[:, 0], profile[:, 1])
+
+    def _well_distance(self, points: np.ndarray) -> np.ndarray:
+        """The distance (m) of each of ``points`` (m) from the nearest well (there is one)."""
         wells = np.array([w.position for w in self.wells], dtype=float).reshape(-1, 2)
-        distance = np.linalg.norm(points[:, None, :] - wells[None], axis=-1).min(axis=1)
-        return np.interp(distance, profile[:, 0], profile[:, 1])
+        return np.linalg.norm(points[:, None, :] - wells[None], axis=-1).min(axis=1)
 
     def initial_arrival(self, points: np.ndarray) -> np.ndarray:
         """t_0 (s) of the initial Γ_h's vertices at ``points`` (m): reached ``initial_age``
@@ -586,8 +589,7 @@ class HydraulicFracture(Poroelasticity):
         arrival = np.full(len(points), self.time)
         if self.initial_age <= 0 or not self.wells:
             return arrival
-        wells = np.array([w.position for w in self.wells], dtype=float)
-        distance = np.linalg.norm(points[:, None, :] - wells[None], axis=-1).min(axis=1)
+        distance = self._well_distance(points)
         reach = self.comm.allreduce(float(distance.max(initial=0.0)), op=MPI.MAX)
         if reach > 0:
             arrival -= self.initial_age * (1 - (distance / reach) ** 2)
