@@ -167,7 +167,7 @@ def _build(case: config.Case, comm: MPI.Comm):
             core=case["fracture.broken_core"],
             core_margin=case["fracture.broken_core"] + case["damage.length_scale"],
             initial_fracture_pressure=case["fracture.initial_pressure"],
-            initial_pressure_profile=[tuple(e) for e in case["fracture.initial_pressure_profile"]],
+            initial_pressure_profile=case["fracture.initial_pressure_profile"],
             pressure_stabilization=case["fracture.pressure_stabilization"]
             * case["damage.length_scale"] * (1 - rock.poisson_ratio**2) / rock.young_modulus,
             fixed_pressure=case["fracture.flow"] == "pressure",
