@@ -1011,11 +1011,20 @@ def _benchmark_checks(c: Case) -> list[str]:
 
 
 def _kgd_checks(c: Case) -> list[str]:
-    """One well at a constant rate on one initial crack, fluid flow in the fracture."""
+    """One well at a constant rate on one initial crack, fluid flow in the fracture, and no
+    leak-off into the matrix (none, or Carter's: the references have no matrix)."""
     errors = []
     if c["fracture.flow"] != "lubrication":
         errors.append(f"fracture.flow = {c['fracture.flow']!r} is not allowed with "
                       "case.benchmark = 'kgd': the solution needs 'lubrication'")
+    if c["leakoff.model"] == "coupled":
+        # the default with lubrication: a 'permeability = 1e-20' rock is no impermeable rock
+        # for water (demos/kgd.toml at 0.06 cP lost 5.5 % of its fluid into the matrix by
+        # t = 30 s, more with ℓ halved: λ_L ∝ 1/ℓ), and the comparison went wrong silently
+        errors.append("leakoff.model = 'coupled' is not allowed with case.benchmark = 'kgd': "
+                      "its references have no fluid lost into the matrix (the impermeable "
+                      "toughness–viscosity solution, or the leak-off vertex with 'carter'); "
+                      "set leakoff.model = 'none' for an impermeable rock, or 'carter'")
     wells = c["wells"]
     if len(wells) != 1 or "rate" not in wells[0]:
         errors.append(f"wells = {wells!r} is not allowed with case.benchmark = 'kgd': it "

@@ -852,8 +852,13 @@ def test_in_situ_stress_with_fluid_in_the_fractures_is_refused_for_now():
         in message and "must be 0" in message
 
 
+KGD = merged(HYDRAULIC, {"case": {"benchmark": "kgd"}, "leakoff": {"model": "none"}})
+
+
 def test_a_kgd_case_is_valid():
-    assert from_dict(merged(HYDRAULIC, {"case": {"benchmark": "kgd"}}))["case.benchmark"] == "kgd"
+    assert from_dict(KGD)["case.benchmark"] == "kgd"
+    carter = merged(KGD, {"leakoff": {"model": "carter", "carter_coefficient": 1e-5}})
+    assert from_dict(carter)["leakoff.model"] == "carter"
 
 
 @pytest.mark.parametrize("patch, fragments", [
@@ -868,23 +873,26 @@ def test_a_kgd_case_is_valid():
     ({"damage": {"initial_cracks": [{"start": [0.4, 0.5], "end": [0.6, 0.5]},
                                     {"start": [0.4, 0.3], "end": [0.6, 0.3]}]}},
      ["damage.initial_cracks has 2 cracks", "needs exactly one"]),
+    # the default with lubrication, coupled, loses fluid the references do not
+    ({"leakoff": {"model": "coupled"}},
+     ["leakoff.model = 'coupled' is not allowed with case.benchmark = 'kgd'",
+      "no fluid lost into the matrix", "leakoff.model = 'none'"]),
 ])
 def test_kgd_benchmark_preconditions(patch, fragments):
-    message = error_of(merged(HYDRAULIC, {"case": {"benchmark": "kgd"}}, patch))
+    message = error_of(merged(KGD, patch))
     for fragment in fragments:
         assert fragment in message
 
 
-ONE_WING = merged(HYDRAULIC, {
-    "case": {"benchmark": "kgd"}, "wells": [{"position": [0.0, 0.5], "rate": 1e-4}],
+ONE_WING = merged(KGD, {
+    "wells": [{"position": [0.0, 0.5], "rate": 1e-4}],
     "damage": {"initial_cracks": [{"start": [0.0, 0.5], "end": [0.1, 0.5]}]},
     "boundary": {"left": {"mechanical": "roller"}, "bottom": {"mechanical": "roller"}}})
 
 
 def test_a_kgd_well_on_the_left_side_models_one_wing():
     case = from_dict(ONE_WING)
-    assert config.kgd_mirrored(case) and not config.kgd_mirrored(
-        from_dict(merged(HYDRAULIC, {"case": {"benchmark": "kgd"}})))
+    assert config.kgd_mirrored(case) and not config.kgd_mirrored(from_dict(KGD))
     demo = load(ROOT / "benchmarks" / "cases" / "kgd_one_wing.toml")
     assert demo["case.benchmark"] == "kgd" and config.kgd_mirrored(demo)
 
