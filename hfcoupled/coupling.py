@@ -37,7 +37,7 @@ from dolfinx import fem, geometry
 from dolfinx.fem import petsc as fem_petsc
 
 from . import fracture
-from .damage import DamageField
+from .damage import DamageField, snes_reason
 from .lubrication import Fluid, Leakoff, ReynoldsFlow
 from .metrics import PointSampler
 from .poroelasticity import Poroelasticity, StepReport
@@ -1120,8 +1120,8 @@ class HydraulicFracture(Poroelasticity):
             if reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE:
                 linear_failure = (f", the linear solver failed: PETSc KSP reason "
                                   f"{self._snes.getKSP().getConvergedReason()}")
-            raise RuntimeError(f"the (u, p_m, p_f) Newton did not converge (PETSc SNES reason "
-                               f"{reason}, residual {self._snes.getFunctionNorm():.3e}, line "
+            raise RuntimeError(f"the (u, p_m, p_f) Newton did not converge ("
+                               f"{snes_reason(reason)}, residual {self._snes.getFunctionNorm():.3e}, line "
                                f"searches {', '.join(LINE_SEARCHES)}{linear_failure})")
         return StepReport(max(linear, its), its, its)
 

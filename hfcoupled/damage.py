@@ -49,6 +49,13 @@ SPLITS = ("volumetric_deviatoric", "spectral")
 NORMALISATION = {"AT1": 8.0 / 3.0, "AT2": 2.0}  # c_w = 4 ∫_0^1 sqrt(w(s)) ds
 
 
+def snes_reason(reason: int) -> str:
+    """PETSc's name of a SNES converged reason with its number, e.g. DIVERGED_MAX_IT (-5)."""
+    names = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items()
+             if k.isupper() and isinstance(v, int)}
+    return f"{names.get(reason, 'unknown reason')} ({reason})"
+
+
 def plane_strain_modulus(young_modulus: float, poisson_ratio: float) -> float:
     """E' = E / (1 − ν²) (Pa)."""
     return young_modulus / (1 - poisson_ratio**2)
@@ -183,7 +190,7 @@ class DamageField:
             energy = energy + load_energy * ufl.dx
         residual = ufl.derivative(energy, d, test)
         options = {"snes_type": "vinewtonrsls", "snes_rtol": 1e-9, "snes_atol": 1e-10,
-                   "snes_stol": 0.0, "snes_max_it": 50, "snes_error_if_not_converged": True}
+                   "snes_stol": 0.0, "snes_max_it": 50}
         if linear_solver == "lu":
             options.update({"ksp_type": "preonly", "pc_type": "lu",
                             "pc_factor_mat_solver_type": "mumps"})
@@ -201,10 +208,14 @@ class DamageField:
         """One bound-constrained minimisation; returns SNES iterations."""
         self.problem.solver.setVariableBounds(self.lower.x.petsc_vec, self.upper.x.petsc_vec)
         self.problem.solve()
-        reason = self.problem.solver.getConvergedReason()
-        if reason < 0:
-            raise RuntimeError(f"damage solver diverged (PETSc SNES reason {reason})")
-        return self.problem.solver.getIterationNumber()
+        snes = self.problem.solver
+        reason = snes.getConvergedReason()
+        if reason < 0:  # a RuntimeError: the time step is cut back
+            raise RuntimeError(f"the damage solve (bound-constrained Newton, "
+                               f"{snes.getType()}) did not converge: {snes_reason(reason)} "
+                               f"after {snes.getIterationNumber()} iterations, residual "
+                               f"{snes.getFunctionNorm():.3e}")
+        return snes.getIterationNumber()
 
     def add_cracks(self, segments, core: float = 0.0, amplitude: float = 1.0) -> None:
         """Damage straight cracks [(start, end), …] (m) with the optimal profile across them.

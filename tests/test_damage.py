@@ -159,3 +159,24 @@ def test_initial_crack_has_the_length_of_the_functional(functional):
     # measured 0.4631 against 0.4628 at h = ℓ/8: the P1 interpolant of the profile
     assert field.crack_length() == pytest.approx(length + np.pi * ell / 2, rel=0.01)
     assert np.all(field.lower.x.array == field.d.x.array)  # it is also the bound
+
+
+def test_a_damage_solve_that_fails_says_so_in_words():
+    """The bound-constrained Newton of the damage, out of iterations, raises a RuntimeError
+    (which cuts the time step back) naming the solve and PETSc's reason, not PETSc's bare
+    error code. A stretch growing along the bar drives d to its bound 1 over part of it, so
+    one Newton iteration cannot settle the active set."""
+    from hfcoupled.simulation import build_problem
+
+    case = config.from_dict({
+        "domain": {"width": WIDTH, "height": HEIGHT, "mesh_size": 0.004, "structured": True},
+        "rock": {"young_modulus": E, "poisson_ratio": NU, "biot_coefficient": 0.0,
+                 "tensile_strength": T, "critical_energy_release_rate": GC},
+        "damage": {"model": "local"},
+        "boundary": {"left": {"mechanical": "roller"}, "bottom": {"mechanical": "roller"}}})
+    problem, field = build_problem(case)
+    problem.state.sub(0).interpolate(lambda x: np.vstack([0.03 * x[0] ** 2 / WIDTH, 0 * x[1]]))
+    field.problem.solver.setTolerances(max_it=1)
+    with pytest.raises(RuntimeError, match=r"the damage solve .* did not converge: "
+                                           r"DIVERGED_MAX_IT \(-5\) after 1 iterations"):
+        field.solve()
