@@ -1206,12 +1206,19 @@ class HydraulicFracture(Poroelasticity):
                 - self.leaked_volume) / self.injected_volume
 
     def fracture_state(self) -> dict:
-        """Γ_h with p_f (absolute, Pa) and the aperture w (m) at its vertices (every rank)."""
+        """Γ_h with, at its vertices (every rank): p_f (absolute, Pa), the aperture w (m), the
+        fluid volume V_i = L_i w̃_i a vertex holds (m² per unit thickness; with caps, a tip
+        vertex's holds its cap's too: hfcoupled/fracture.py) and the arrival time t_0 (s),
+        when the fracture reached it (Carter's leak-off clock; the initial cracks' from
+        leakoff.initial_crack_age)."""
         out = self.gamma.geometry()
         _, pressure = self.gamma.gathered(self.flow.pressure.x.array)
         _, aperture = self.gamma.gathered(self.flow.aperture.x.array)
+        _, volume = self.gamma.gathered(self.flow.volume())
+        _, arrival = self.gamma.gathered(self.flow.arrival)
         out.update(fracture_pressure=(pressure + self.initial_pore_pressure).tolist(),
-                   aperture=aperture.tolist(), length=self.gamma.length)
+                   aperture=aperture.tolist(), fluid_volume=volume.tolist(),
+                   arrival_time=arrival.tolist(), length=self.gamma.length)
         return out
 
     def well_values(self) -> list[tuple[float, float]]:

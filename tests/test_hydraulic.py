@@ -287,7 +287,15 @@ def test_fracture_geometry_is_written_with_the_fields(written_run):
     assert times == pytest.approx([0.0, 1e-3, 3e-3], abs=1e-12)
     last = json.loads((out / index["outputs"][-1]["file"]).read_text())
     vertices, edges = np.array(last["vertices"]), np.array(last["edges"])
-    assert len(last["fracture_pressure"]) == len(last["aperture"]) == len(vertices)
+    assert len(last["fracture_pressure"]) == len(last["aperture"]) == len(vertices) \
+        == len(last["fluid_volume"]) == len(last["arrival_time"])
+    # the vertices' fluid volumes are the fracture's of the timeseries at that time; the
+    # initial crack was reached at t = 0 (no leakoff.initial_crack_age), the rest since
+    assert sum(last["fluid_volume"]) == pytest.approx(
+        result.timeseries.column("fracture_volume")[-1], rel=1e-12)
+    first = json.loads((out / index["outputs"][0]["file"]).read_text())
+    assert first["arrival_time"] == [0.0] * len(first["vertices"])
+    assert 0.0 <= min(last["arrival_time"]) and max(last["arrival_time"]) <= last["time_s"]
     assert edges.max() < len(vertices) and len(last["parent_facets"]) == len(edges)
     lengths = np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)
     assert lengths.sum() == pytest.approx(last["length"], rel=1e-12)
@@ -313,7 +321,8 @@ def test_fracture_vtu_and_pvd_match_the_json(written_run):
         assert np.array_equal(mesh.points, np.column_stack([vertices, 0 * vertices[:, 0]]))
         assert [block.type for block in mesh.cells] == ["line"]
         assert np.array_equal(mesh.cells[0].data, state["edges"])
-        assert sorted(mesh.point_data) == ["aperture", "fracture_pressure"]
+        assert sorted(mesh.point_data) == ["aperture", "arrival_time", "fluid_volume",
+                                           "fracture_pressure"]
         for name, values in mesh.point_data.items():
             assert np.array_equal(values, state[name]), name
         assert list(mesh.cell_data) == ["parent_facet"]
