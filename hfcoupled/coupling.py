@@ -1121,8 +1121,9 @@ class HydraulicFracture(Poroelasticity):
                 linear_failure = (f", the linear solver failed: PETSc KSP reason "
                                   f"{self._snes.getKSP().getConvergedReason()}")
             raise RuntimeError(f"the (u, p_m, p_f) Newton did not converge ("
-                               f"{snes_reason(reason)}, residual {self._snes.getFunctionNorm():.3e}, line "
-                               f"searches {', '.join(LINE_SEARCHES)}{linear_failure})")
+                               f"{snes_reason(reason)}, residual "
+                               f"{self._snes.getFunctionNorm():.3e}, line searches "
+                               f"{', '.join(LINE_SEARCHES)}{linear_failure})")
         return StepReport(max(linear, its), its, its)
 
     # ------------------------------------------------------------- stepping

@@ -645,8 +645,8 @@ class _FractureWriter:
     along the line, and ridge_vertices, where they sit in the bulk mesh; edges, the parent
     facet of each edge in the bulk mesh; at the vertices the fracture pressure in Pa, the
     aperture in m, the fluid volume each holds in m² and when the fracture reached it in s:
-    HydraulicFracture.fracture_state) and the same as fracture/NNNN.vtu for ParaView (line cells; point data:
-    the values at the vertices; cell data: parent_facet). fracture/index.json lists the JSON
+    HydraulicFracture.fracture_state) and the same as fracture/NNNN.vtu for ParaView (line
+    cells; point data: the values at the vertices; cell data: parent_facet). fracture/index.json lists the JSON
     files with their times, fracture.pvd the VTU files: Γ_h grows, so a VTX file (one mesh)
     cannot hold it."""
 
