@@ -533,10 +533,16 @@ class HydraulicFracture(Poroelasticity):
             flow.pressure.x.array[:] = gamma.transfer(old_gamma, old_flow.pressure.x.array)
             flow.previous_pressure.x.array[:] = gamma.transfer(
                 old_gamma, old_flow.previous_pressure.x.array)
+            # t_0 of the nearest old vertex; a vertex the old Γ_h did not reach (ahead of its
+            # tips, or off it: a new branch) was reached within the step [t_old, t]: at its
+            # middle, on average (at t it would leak nothing in the step that reached it, a
+            # lag of one step on every vertex). A vertex new to Γ_h that the old one covered
+            # (its path moved to the next row of mesh vertices) keeps the old age: reset, it
+            # leaked Carter's early, fast rate again (the leak-off demo at 1 cm: vertices
+            # 5.6 and 7.5 s younger than their neighbours by t = 60 s)
             arrival = gamma.transfer(old_gamma, old_flow.arrival)
-            new = ~np.isin(gamma.parent_ids, old_gamma.parent_ids)
-            # reached within the step [t_old, t]: at its middle, on average (at t they would
-            # leak nothing in the step that reached them, a lag of one step on every vertex)
+            new = ~np.isin(gamma.parent_ids, old_gamma.parent_ids) & \
+                ~old_gamma.reached(gamma.points)
             arrival[new] = 0.5 * (self._t_old + self.time)
             flow.arrival[:] = arrival
             # The fluid volume V^n of each vertex: its share of the opening at the step's

@@ -591,43 +591,66 @@ class LubricationMesh:
                                   comm=self.comm)
         P.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
         if len(self.edges):
-            position = {dof: k for k, dof in enumerate(self.all_dofs.tolist())}
-            a = self.all_points[[position[i] for i in self.edges[:, 0]]]
-            b = self.all_points[[position[i] for i in self.edges[:, 1]]]
             x = self.shares.tabulate_dof_coordinates()[:owned, :2]
-            # candidate edges: the few whose midpoints are nearest, then the exact distance
-            k = min(8, len(self.edges))
-            _, candidates = cKDTree((a + b) / 2).query(x, k=k)
-            candidates = candidates.reshape(len(x), k)
-            ab = b[candidates] - a[candidates]
-            along = (np.einsum("nkj,nkj->nk", x[:, None, :] - a[candidates], ab)
-                     / np.einsum("nkj,nkj->nk", ab, ab))
-            theta = np.clip(along, 0.0, 1.0)
-            foot = a[candidates] + theta[..., None] * ab
-            distance = np.linalg.norm(x[:, None, :] - foot, axis=2)
-            best = np.argmin(distance, axis=1)
-            rows = np.arange(len(x))
-            edge, theta = candidates[rows, best], theta[rows, best]
-            along = along[rows, best]
+            edge, theta, distance, ahead, _ = self._nearest_edges(x)
             # Not beyond a tip (an end of Γ_h) for P: the band's cap there is no channel
             # (its ∇d runs along the crack: (u − ū)·∇d there is the stretch along it, which
             # read as a mobility aperture of the end vertex 3 times its neighbours'); P̃ gives
             # it to the tip vertex (stored volume and load: module docstring, "Caps")
-            ends = self._ends
-            tip_a = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 0])]
-            tip_b = ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 1])]
-            # (beyond by more than round-off: the bulk on a symmetry line through a well at
-            # the crack's end projects onto its end vertex at along = 0 ± ε once the first
-            # edge is tilted by the smoothing, and losing one side of it halved the aperture
-            # there)
-            ahead = ((along < -AHEAD) & tip_a) | ((along > 1 + AHEAD) & tip_b)
-            near = (distance[rows, best] <= reach) & (ahead_too | ~ahead)
+            near = (distance <= reach) & (ahead_too | ~ahead)
+            rows = np.arange(len(x))
             start = imap.local_range[0]
             for row, e, t in zip(rows[near], edge[near], theta[near]):
                 P.setValue(int(row + start), int(self.edges[e, 0]), 1.0 - t, addv=True)
                 P.setValue(int(row + start), int(self.edges[e, 1]), t, addv=True)
         P.assemble()
         return P
+
+    def _nearest_edges(self, x: np.ndarray):
+        """For each of the points ``x`` (m, (n, 2)): the nearest Γ_h edge (its row in
+        ``edges``), the fraction θ of the foot of the perpendicular along it (clipped to
+        [0, 1]), the distance (m) to that foot, and whether the point lies ahead of a tip (past
+        an end of Γ_h along its end edge) and whether that edge is an end edge."""
+        position = {dof: k for k, dof in enumerate(self.all_dofs.tolist())}
+        a = self.all_points[[position[i] for i in self.edges[:, 0]]]
+        b = self.all_points[[position[i] for i in self.edges[:, 1]]]
+        # candidate edges: the few whose midpoints are nearest, then the exact distance
+        k = min(8, len(self.edges))
+        _, candidates = cKDTree((a + b) / 2).query(x, k=k)
+        candidates = candidates.reshape(len(x), k)
+        ab = b[candidates] - a[candidates]
+        along = (np.einsum("nkj,nkj->nk", x[:, None, :] - a[candidates], ab)
+                 / np.einsum("nkj,nkj->nk", ab, ab))
+        theta = np.clip(along, 0.0, 1.0)
+        foot = a[candidates] + theta[..., None] * ab
+        distance = np.linalg.norm(x[:, None, :] - foot, axis=2)
+        best = np.argmin(distance, axis=1)
+        rows = np.arange(len(x))
+        edge, theta, along = candidates[rows, best], theta[rows, best], along[rows, best]
+        tip_a = self._ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 0])]
+        tip_b = self._ends[np.searchsorted(self.all_dofs_sorted, self.edges[edge, 1])]
+        # (beyond by more than round-off: the bulk on a symmetry line through a well at the
+        # crack's end projects onto its end vertex at along = 0 ± ε once the first edge is
+        # tilted by the smoothing, and losing one side of it halved the aperture there)
+        ahead = ((along < -AHEAD) & tip_a) | ((along > 1 + AHEAD) & tip_b)
+        return edge, theta, distance[rows, best], ahead, tip_a | tip_b
+
+    def reached(self, points: np.ndarray) -> np.ndarray:
+        """Whether this Γ_h covered each of ``points`` (m, (n, 2)) before: nearest to one of
+        its edges that does not end at a tip or a well (an end of Γ_h), and within 1.5 of its
+        mean edge lengths of it. A rebuilt Γ_h whose path moved to a neighbouring row of mesh
+        vertices (a zig-zag of the ridge straightened, or a reroute) has vertices new to it
+        that the old one covered; a new branch's vertices, but for the first, lie farther off,
+        and those near an end edge count as new: the tip vertex stands ahead of its mesh
+        vertex (:func:`tip_points`), so the end edge holds what the step reached."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        if not len(self.edges) or not len(points):
+            return np.zeros(len(points), dtype=bool)
+        position = {dof: k for k, dof in enumerate(self.all_dofs.tolist())}
+        ends = self.all_points[[position[i] for i in self.edges.ravel()]].reshape(-1, 2, 2)
+        spacing = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).mean()
+        _, _, distance, ahead, end_edge = self._nearest_edges(points)
+        return ~ahead & ~end_edge & (distance <= 1.5 * spacing)
 
     def _source_dofs(self) -> list[int]:
         """The global Γ dof of each source point (−1: none)."""

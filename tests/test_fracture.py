@@ -337,6 +337,23 @@ def test_carried_amounts_keep_their_sum_and_their_vertices(comm):
     assert comm.allreduce(int((~same).sum()), op=MPI.SUM) > 10   # the grown part's vertices
 
 
+def test_what_a_fracture_covered_before_is_told_from_where_it_grew(comm):
+    """LubricationMesh.reached, which keeps a rebuilt Γ_h's arrival times (Carter's clock)
+    where its path only moved to the next row of mesh vertices: a point one row off the line
+    and one on it are covered; one ahead of a tip, one on an end edge (what the last step
+    reached) and one far off the line (a new branch) are not. The same on 1 and 2 ranks."""
+    field = banded(comm, [((0.4, 0.5), (0.6, 0.5))])
+    network = fracture.ridge_network(field.d, np.array([(0.5, 0.5)]), THRESHOLD, 2 * ELL,
+                                     2 * ELL)
+    shares = fem.functionspace(field.space.mesh, ("Lagrange", 1))
+    gamma = fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares)
+    tip = gamma.all_points[:, 0].max()   # the right tip vertex, one mesh edge from the next
+    assert abs(tip - 0.6) < H
+    points = [(0.5, 0.5 + 0.9 * H), (0.45, 0.5), (tip + 2 * H, 0.5), (tip - 0.5 * H, 0.5),
+              (0.5, 0.5 + 5 * H)]
+    assert gamma.reached(np.array(points)).tolist() == [True, True, False, False, False]
+
+
 def test_the_tip_is_the_vertex_farthest_from_the_source_not_the_longest_path():
     """A ridge along a row of vertices 1 cm apart, and one vertex a row off it, short of the
     end (the band stepping between rows, seen in a KGD run): the path to it is longer
