@@ -71,9 +71,23 @@ def validation_section(res) -> str:
         "is the reference's at t = 0 (−0.2 %), the run's l was up to 6.5 % off over the second "
         "half (5.8 % with the 0.05 m crack). The limiter removes about the same share of "
         "Carter's leak on both meshes (6.6 % at 1 cm, 7.5 % at 5 mm, 6.2 % with the longer "
-        "crack; a probe of each accepted step's leak before and after it), yet the 5 mm cracks "
-        "leak 9 % less in all (2.00e-4 against 2.19e-4 m² by t = 60 s) while they are longer; "
-        "a limiter that acts less (δ = 0.02) made the 1 cm crack 7 % short by t = 11 s. "
-        "(Measured by hand, git 2d8384a.) Open.\n")
+        "crack; a probe of each accepted step's leak before and after it; its totals missed part "
+        "of the leak: the timeseries' leaked volumes by t = 60 s are 2.96e-4 m² on both "
+        "meshes, all but the 1.5–2 % stored); a limiter that acts less (δ = 0.02) made the "
+        "1 cm crack 7 % short by t = 11 s. (Measured by hand, git 2d8384a.)\n")
+    out.append(
+        "**Carter's clock after a rebuild (fixed).** The fracture output's arrival times "
+        "(`arrival_time`, git 9d3af2f) showed a rebuilt Γ_h restarting Carter's clock t_0 at "
+        "vertices its path had only moved to (the next row of mesh vertices): by t = 60 s the "
+        "1 cm run's vertices at x = 0.09 and 0.11 m were 5.6 and 7.5 s younger than the "
+        "limit's ages there (their neighbours 0.4–2.8 s), the 5 mm run's two vertices 18.9 "
+        "and 14.1 s younger. A vertex so reset leaks Carter's early, fast rate again, which "
+        "at 1 cm offset part of what the limiter removes. Since git 81852db a rebuilt Γ_h "
+        "keeps the ages where the old one covered it (`LubricationMesh.reached`); the 1 cm "
+        "run is then 3.4 % off at most and +1.8 % on average over the second half, instead "
+        "of 3.9 % and −1.4 % (measured by hand, git 81852db; the table above predates it). "
+        "The 5 mm crack runs ahead of the limit: at t = 60 s it reached the vertices beyond "
+        "x ≈ 0.11 m 1.6–5.8 s before the limit did (the arrival times of its final state), "
+        "and is 5.8 % off at most, +3.6 % on average (git 9d3af2f). Open.\n")
     out.append(measured(res))
     return "\n".join(out)
