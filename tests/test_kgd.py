@@ -65,6 +65,42 @@ def test_the_kgd_demo_conserves_the_fluid_and_grows_steadily(transition):
     assert np.array_equal(ts.column("cutbacks"), np.zeros(len(length)))
 
 
+@pytest.fixture(scope="module")
+def toughness_dominated():
+    return hfcoupled.run(config.load(DEMO, ["output.plots=false", "time.end=20",
+                                            "fluid.viscosity=6e-5"]), quiet=True)
+
+
+def test_a_water_kgd_crack_follows_the_toughness_vertex(toughness_dominated):
+    """The demo's case with water (0.06 cP: K_m = 13.6, the K vertex's side) over 20 s, no
+    leak-off into the matrix (demos/kgd.toml: leakoff.model = "none"; with the default coupled
+    leak-off water lost 5.5 % of its fluid into this rock by 30 s and the crack ran short).
+    It grows at the band's toughness (LEFM of its final pressure, 3 %; measured 0.983 K_eff);
+    over the second half l and w(0) stay within 10 % of the solution at K_eff (measured 4.0
+    and 5.5 %, 1 rank: coarse, l/ℓ <= 13, not the issue's 3 and 5 % of the whole run), p(0) on
+    average within 5 % (measured −0.9 %): the crack advances in bursts, and while its tip
+    sticks the pressure builds up (+12.9 % at t = 17.4 s). benchmarks/kgd.py measures the
+    whole 120 s run at the issue's tolerances."""
+    run = toughness_dominated
+    summary = run.summary["verification"]
+    assert summary["regime"].startswith("toughness-dominated")
+    assert summary["dimensionless_toughness_K_m"] == pytest.approx(13.61, abs=0.01)
+    errors = summary["max_relative_errors"]
+    assert errors["half_length"] < 0.10 and errors["inlet_opening"] < 0.10, errors
+    ts = run.timeseries
+    time = ts.column("time")
+    late = time >= 0.5 * time[-1]
+    pressure = ts.column("well_pressure_0")[late] / ts.column("inlet_net_pressure_reference")[late]
+    assert abs(np.mean(pressure) - 1) < 0.05
+    length = summary["final"]["half_length"]
+    along = np.clip([x for x, _ in run.fracture["vertices"]], 0.0, length)
+    k_i = analytical.crack_stress_intensity(along, run.fracture["fracture_pressure"], length)
+    assert k_i == pytest.approx(1.70e6 * summary["toughness_factor"], rel=0.03)
+    assert np.abs(ts.column("mass_balance_error")).max() < 1e-3
+    assert ts.column("leaked_volume")[-1] == 0.0
+    assert length > 0.11  # it grew: from 0.06 m
+
+
 LEAKOFF = DEMO.with_name("kgd_leakoff.toml")
 
 
