@@ -195,7 +195,17 @@ def validation_section(res) -> str:
             "with damage.tolerance = 1e-5 instead of 1e-4 the 1 cm run's l stayed within "
             "0.03 % of this one up to t = 89 s (1.3 × the staggered iterations; measured by "
             "hand, git 387bb22, stopped there). The K vertex's tolerances (l 3 %, w(0) and "
-            "p(0) 5 %) are not met on either mesh; open.\n")
+            "p(0) 5 %) are not met on either mesh; open. **These rows predate git e95eb7e:** "
+            "this case ran with the default leakoff.model = \"coupled\", and water leaks "
+            "into the demo's 1e-20 m² matrix (λ_L = 2k/(μ b), 8300 times the 500 cP fluid's): "
+            "at the end the fluid on Γ_h was 0.911 (1 cm) and 0.880 (5 mm) of the injected, "
+            "which is why the crack was short, and shorter with ℓ halved (b ∝ ℓ). The KGD "
+            "references have no leak-off: case.benchmark = \"kgd\" now refuses the coupled "
+            "model and the demo says leakoff.model = \"none\". Rerun so (git e95eb7e, by "
+            "hand from benchmarks/kgd.py's run, stopped before its 5 mm water run ended) the "
+            "1 cm water crack is long like the viscous ones: l 5.8 %, w(0) 6.1 %, p(0) 8.3 % "
+            "at most, l +3.4 % on average, K_I 0.970 K_eff; the 500 and 100 cP runs on both "
+            "meshes reproduced the rows above (their leak is 1e-5 to 1e-4 of the fluid).\n")
     out.append(
         "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
         "net pressure over the AT1 strength σ_c = sqrt(3 G_c E/(8ℓ)) is p(0)/σ_c = "
