@@ -646,9 +646,7 @@ class LubricationMesh:
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         if not len(self.edges) or not len(points):
             return np.zeros(len(points), dtype=bool)
-        position = {dof: k for k, dof in enumerate(self.all_dofs.tolist())}
-        ends = self.all_points[[position[i] for i in self.edges.ravel()]].reshape(-1, 2, 2)
-        spacing = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).mean()
+        spacing = self.length / len(self.edges)   # the mean edge length (m)
         _, _, distance, ahead, end_edge = self._nearest_edges(points)
         return ~ahead & ~end_edge & (distance <= 1.5 * spacing)
 
