@@ -37,7 +37,7 @@ from dolfinx import fem, geometry
 from dolfinx.fem import petsc as fem_petsc
 
 from . import fracture
-from .damage import DamageField, snes_reason
+from .damage import DamageField, converged_reason
 from .lubrication import Fluid, Leakoff, ReynoldsFlow
 from .metrics import PointSampler
 from .poroelasticity import Poroelasticity, StepReport
@@ -101,10 +101,10 @@ FIELDSPLIT = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_pc_side": "rig
 #: set's block size; with scalar aggregates of one dof and three rigid-body modes a coarse
 #: diagonal vanished and SOR gave NaN on the KGD case), the rigid-body near-nullspace,
 #: threshold 0.05, SOR smoothing (Chebyshev/Jacobi, the default: 30–210 outer iterations on
-#: the KGD case's Jacobians, against 17–23). Measured on benchmarks/cases/kgd_one_wing.toml
-#: (refinement mesh_size h = ℓ, ℓ/2, ℓ/4: 12k, 30k, 83k dofs; to t = 6, 6, 2.1 s; the same
-#: Newton iterations and well pressures to 1e-10 as mumps): GMRES iterations per Newton
-#: iteration 17, 20, 47 (fieldsplit, LU on u: 6.6, 6.4, 51); on A_uu alone, GMRES with
+#: the KGD case's Jacobians, against 17–23). Measured on the KGD demo's case as it was then
+#: (a 2 m × 4 m half plane; refinement mesh_size h = ℓ, ℓ/2, ℓ/4: 12k, 30k, 83k dofs; to
+#: t = 6, 6, 2.1 s; the same Newton iterations and well pressures to 1e-10 as mumps): GMRES
+#: iterations per Newton iteration 17, 20, 47 (fieldsplit, LU on u: 6.6, 6.4, 51); on A_uu alone, GMRES with
 #: BandedAMG to 1e-8 took 15, 15, 18 (GAMG alone 400+, 156, 1000+), so the growth at ℓ/4 is
 #: the Schur complement's (selfp) approximation, not the u block's. Wall time on one core
 #: 21, 197, 104 s against mumps 8.2, 112, 35 s and fieldsplit 12, 154, 140 s: in 2D, MUMPS
@@ -1124,10 +1124,11 @@ class HydraulicFracture(Poroelasticity):
         if reason < 0:
             linear_failure = ""
             if reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE:
-                linear_failure = (f", the linear solver failed: PETSc KSP reason "
-                                  f"{self._snes.getKSP().getConvergedReason()}")
+                ksp_reason = self._snes.getKSP().getConvergedReason()
+                linear_failure = (", the linear solver failed: "
+                                  f"{converged_reason(ksp_reason, PETSc.KSP.ConvergedReason)}")
             raise RuntimeError(f"the (u, p_m, p_f) Newton did not converge ("
-                               f"{snes_reason(reason)}, residual "
+                               f"{converged_reason(reason)}, residual "
                                f"{self._snes.getFunctionNorm():.3e}, line searches "
                                f"{', '.join(LINE_SEARCHES)}{linear_failure})")
         return StepReport(max(linear, its), its, its)

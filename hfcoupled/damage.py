@@ -49,10 +49,10 @@ SPLITS = ("volumetric_deviatoric", "spectral")
 NORMALISATION = {"AT1": 8.0 / 3.0, "AT2": 2.0}  # c_w = 4 ∫_0^1 sqrt(w(s)) ds
 
 
-def snes_reason(reason: int) -> str:
-    """PETSc's name of a SNES converged reason with its number, e.g. DIVERGED_MAX_IT (-5)."""
-    names = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items()
-             if k.isupper() and isinstance(v, int)}
+def converged_reason(reason: int, reasons=PETSc.SNES.ConvergedReason) -> str:
+    """PETSc's name of a converged reason with its number, e.g. DIVERGED_MAX_IT (-5); a SNES
+    reason unless ``reasons`` says otherwise (``PETSc.KSP.ConvergedReason``)."""
+    names = {v: k for k, v in vars(reasons).items() if k.isupper() and isinstance(v, int)}
     return f"{names.get(reason, 'unknown reason')} ({reason})"
 
 
@@ -212,7 +212,7 @@ class DamageField:
         reason = snes.getConvergedReason()
         if reason < 0:  # a RuntimeError: the time step is cut back
             raise RuntimeError(f"the damage solve (bound-constrained Newton, "
-                               f"{snes.getType()}) did not converge: {snes_reason(reason)} "
+                               f"{snes.getType()}) did not converge: {converged_reason(reason)} "
                                f"after {snes.getIterationNumber()} iterations, residual "
                                f"{snes.getFunctionNorm():.3e}")
         return snes.getIterationNumber()

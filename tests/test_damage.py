@@ -180,3 +180,14 @@ def test_a_damage_solve_that_fails_says_so_in_words():
     with pytest.raises(RuntimeError, match=r"the damage solve .* did not converge: "
                                            r"DIVERGED_MAX_IT \(-5\) after 1 iterations"):
         field.solve()
+
+
+def test_petsc_reasons_are_named_for_snes_and_ksp():
+    """The Newton solves' messages name a SNES reason, and a KSP reason where the linear solve
+    failed: the same numbers mean different things in the two enumerations."""
+    from petsc4py import PETSc
+
+    assert damage.converged_reason(-5) == "DIVERGED_MAX_IT (-5)"
+    assert damage.converged_reason(-3, PETSc.KSP.ConvergedReason) == "DIVERGED_MAX_IT (-3)"
+    assert damage.converged_reason(-3) == "DIVERGED_LINEAR_SOLVE (-3)"
+    assert damage.converged_reason(-99) == "unknown reason (-99)"
