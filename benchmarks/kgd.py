@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+import tomllib
 
 import numpy as np
 
@@ -40,11 +41,11 @@ CASE = "demos/kgd.toml"
 CASES = [("500 cP", 0.5), ("100 cP", 0.1), ("0.06 cP", 6e-5)]
 #: (label, overrides): the demo's mesh and one with ℓ and h halved (l/ℓ twice as large; the
 #: same h/ℓ, so the same K_eff and reference)
+_BAND = tomllib.loads((C.ROOT / CASE).read_text())["domain"]["refinements"][0]
 RESOLUTIONS = [("h = ℓ = 1 cm", {}),
                ("h = ℓ = 5 mm", {"damage.length_scale": 0.005,
-                                 "domain.refinements": [{"start": [0.0, 2.0], "end": [0.5, 2.0],
-                                                         "mesh_size": 0.005, "width": 0.02,
-                                                         "embed": True}]})]
+                                 "domain.refinements": [{**_BAND, "mesh_size": 0.005,
+                                                         "width": 0.02}]})]
 RANKS_TOLERANCE = 0.01  # issue #4: l(t) of the demo on 1 and 2 ranks
 COLUMNS = ["time", "effective_time", "half_length", "half_length_reference",
            "well_aperture_0", "inlet_opening_reference", "well_pressure_0",

@@ -893,7 +893,7 @@ ONE_WING = merged(KGD, {
 def test_a_kgd_well_on_the_left_side_models_one_wing():
     case = from_dict(ONE_WING)
     assert config.kgd_mirrored(case) and not config.kgd_mirrored(from_dict(KGD))
-    demo = load(ROOT / "benchmarks" / "cases" / "kgd_one_wing.toml")
+    demo = load(ROOT / "demos" / "kgd.toml")
     assert demo["case.benchmark"] == "kgd" and config.kgd_mirrored(demo)
 
 
