@@ -8,11 +8,11 @@ the embedded crack line, here over 20 s instead of the demo's 120 s (13 steps): 
 
 * LEFM: the stress intensity of the final computed pressure on a crack of the measured l
   (analytical.crack_stress_intensity) is the band's toughness K_eff = K_IC sqrt(1 + 3h/(8ℓ))
-  within 3 %: the crack grows at the right toughness (measured 1.015 K_eff, 2 ranks; with
+  within 3 %: the crack grows at the right toughness (measured 0.999 K_eff; with
   fracture.tip_load = "faces", the face load ending at Γ_h's tips, 1.24 K_eff over 40 s).
 * Against the transition solution at K_eff, over the second half: l, w(0) and p(0) within
-  10 % (measured 7.5, 8.6, 6.5 %, 2 ranks; on 1 rank over 40 s 6.3, 7.1, 5.0 %, over the
-  demo's 120 s 5.8, 5.5, 4.1 %). Not the issue's l 5 %: at l/ℓ <= 11 the band's tip region is
+  10 % (measured 6.7, 7.6, 5.0 %, 1 rank, the 8 m x 16 m half plane of git 62c1052; over the
+  demo's 120 s 5.6, 5.3, 2.7 %). Not the issue's l 5 %: at l/ℓ <= 11 the band's tip region is
   as large as the viscous tip's, where the reference's pressure drops to suction;
   benchmarks/kgd.py measures the demo's case and the same case at ℓ = h = 5 mm at the
   issue's tolerances (docs/validation.md, KGD).
@@ -75,12 +75,12 @@ def test_a_water_kgd_crack_follows_the_toughness_vertex(toughness_dominated):
     """The demo's case with water (0.06 cP: K_m = 13.6, the K vertex's side) over 20 s, no
     leak-off into the matrix (demos/kgd.toml: leakoff.model = "none"; with the default coupled
     leak-off water lost 5.5 % of its fluid into this rock by 30 s and the crack ran short).
-    It grows at the band's toughness (LEFM of its final pressure, 3 %; measured 0.983 K_eff);
-    over the second half l and w(0) stay within 10 % of the solution at K_eff (measured 4.0
-    and 5.5 %, 1 rank: coarse, l/ℓ <= 13, not the issue's 3 and 5 % of the whole run), p(0) on
-    average within 5 % (measured −0.9 %): the crack advances in bursts, and while its tip
-    sticks the pressure builds up (+12.9 % at t = 17.4 s). benchmarks/kgd.py measures the
-    whole 120 s run at the issue's tolerances."""
+    It grows at the band's toughness (LEFM of its final pressure, 3 %; measured 0.991 K_eff);
+    over the second half l and w(0) stay within 10 % of the solution at K_eff (measured 6.9
+    and 6.4 %, 1 rank: coarse, l/ℓ <= 13, not the issue's 3 and 5 % of the whole run), p(0) on
+    average within 5 % (measured −3.7 %, at most 6.9 % off): the crack advances in bursts,
+    and while its tip sticks the pressure builds up. benchmarks/kgd.py measures the whole
+    120 s run at the issue's tolerances."""
     run = toughness_dominated
     summary = run.summary["verification"]
     assert summary["regime"].startswith("toughness-dominated")
