@@ -119,6 +119,21 @@ def validation_section(res) -> str:
         "total rate; we compute 1.42, 2.13, 13.6 (with Q0 per wing they would be 19 % larger). "
         "Against the nominal K_IC the errors are larger where toughness matters: the "
         "phase-field crack on these meshes is tougher by sqrt(1 + 3h/(8ℓ)) = 1.17.\n")
+    out.append(
+        "**The domain.** The reference's plane is infinite. The table's runs (its git below) "
+        "had a 2 m × 4 m half plane (free top and right sides), in which a static band of "
+        "l = 0.35 m under a uniform pressure held 5.8 % more fluid than in 8 m × 16 m or "
+        "16 m × 32 m ones (far field 0.4 m; 1.6 % more in 4 m × 8 m); since git 62c1052 the "
+        "demo's half plane is 8 m × 16 m with a far field of 0.8 m, within 0.4 % of those "
+        "(14.6k dofs instead of 12.3k; measured by hand). Rerun so (git a7adcd6, by hand from "
+        "benchmarks/kgd.py's runs; the table is not rewritten yet): "
+        "500 cP, h = ℓ = 1 cm: l 5.6 %, w(0) 5.3 %, p(0) 2.7 % at most, l +3.9 % on average, "
+        "K_I 0.988 K_eff, w(0) / sharp 0.949 (77 steps, 3 cut-backs); 100 cP: 4.5 %, 4.0 %, "
+        "1.7 %, +3.7 %, 0.999, 0.950 (63 steps); 0.06 cP below. The stiffer plane takes "
+        "most of the error out of the viscous cracks' p(0) (4.1 → 2.7 %, 4.8 → 1.7 %) and up "
+        "to a point out of their mean l (+4.8 → +3.9 %, +3.8 → +3.7 %), and shows the band's "
+        "own stiffness at h = ℓ (w(0) / sharp 0.95 in every regime): the viscous cracks' "
+        "excess length is not mainly the domain's.\n")
     lefm = [r["lefm"] for r in res["runs"]]
     k_lo, k_hi = (f(x["K_I_over_K_eff"] for x in lefm) for f in (min, max))
     w_lo, w_hi = (f(x["inlet_opening_over_sharp"] for x in lefm) for f in (min, max))
@@ -162,8 +177,10 @@ def validation_section(res) -> str:
         for x in (r["tip_suction"] for r in res["runs"]))
     out.append(
         "**The viscous cracks' excess length (open).** The cracks grow at K_eff (the K_I "
-        "column), and the excess length is viscous: the toughness-dominated crack is not long "
-        "on average. It falls slowly with ℓ (the mean errors above) and with Δt: the demo with "
+        "column). On the demo's mesh the toughness-dominated crack is long too, once its rock "
+        "is impermeable (below), but it is the band's stiffness there, which h = ℓ/2 takes "
+        "out; the viscous cracks stay long at h = ℓ/2. Their excess falls slowly with ℓ (the "
+        "mean errors above) and with Δt: the demo with "
         "Δt_max = 1 s and Δt₁ = 0.5 s instead of 2 s and 1 s (backward Euler) gave l / w(0) "
         "/ p(0) 5.2 / 4.9 / 3.6 % instead of 5.8 / 5.5 / 4.1 %, l 0.3–0.6 points closer over "
         "the whole run, and BDF2 (`time.scheme = \"bdf2\"`) on the demo's steps 5.1 / 5.0 / "
@@ -177,7 +194,14 @@ def validation_section(res) -> str:
         "as a toughness deficit (−sensitivity × excess over ℓ), though, it would lengthen the "
         f"cracks by only {implied} (the table's order), less than the mean excess in every "
         "viscous run; if the tip is the cause, it acts through the flow (the fluid reaching "
-        "the tip region at a higher pressure), which these numbers do not measure.\n")
+        "the tip region at a higher pressure), which these numbers do not measure. Nor is it "
+        "the band's discretisation across its width: with h = ℓ/2 at ℓ = 1 cm (500 cP, the "
+        "old domain; by hand, git 37175ac) l 5.1 %, w(0) 5.4 %, p(0) 6.1 % at most, l +4.4 % on "
+        "average (h = ℓ: 5.8 %, +4.8 %). In every run the computed opening is a nearly uniform "
+        "fraction of the reference's at the same x/l, 0.945–0.96 of it on average from the "
+        "inlet to 0.85 l (the final states of the 1 cm runs of the three fluids and of "
+        "h = ℓ/2 at 500 cP): the crack has the reference's shape and volume, but is longer "
+        "and thinner.\n")
     tough = [r for r in res["runs"] if r["regime"].startswith("toughness-dominated")]
     if tough:
         out.append(
@@ -187,25 +211,29 @@ def validation_section(res) -> str:
                         f"on average, {int(sum(r['columns']['staggered_iterations']))} staggered "
                         f"iterations, {int(sum(r['columns']['cutbacks']))} cut-backs"
                         for r in tough)
-            + ". This crack is short, not long, and shorter with ℓ halved: at the K vertex "
-            "l ∝ K'^(−2/3), so it behaves as if it were tougher than K_eff, though the "
-            "stress intensity of its final pressure is at K_eff (the K_I column). Its tip "
-            "advances in the largest bursts (it sticks until the band breaks, then jumps "
-            "cells), which the largest errors record. Not the staggered loop's stopping rule: "
-            "with damage.tolerance = 1e-5 instead of 1e-4 the 1 cm run's l stayed within "
-            "0.03 % of this one up to t = 89 s (1.3 × the staggered iterations; measured by "
-            "hand, git 387bb22, stopped there). The K vertex's tolerances (l 3 %, w(0) and "
-            "p(0) 5 %) are not met on either mesh; open. **These rows predate git e95eb7e:** "
-            "this case ran with the default leakoff.model = \"coupled\", and water leaks "
-            "into the demo's 1e-20 m² matrix (λ_L = 2k/(μ b), 8300 times the 500 cP fluid's): "
-            "at the end the fluid on Γ_h was 0.911 (1 cm) and 0.880 (5 mm) of the injected, "
-            "which is why the crack was short, and shorter with ℓ halved (b ∝ ℓ). The KGD "
-            "references have no leak-off: case.benchmark = \"kgd\" now refuses the coupled "
-            "model and the demo says leakoff.model = \"none\". Rerun so (git e95eb7e, by "
-            "hand from benchmarks/kgd.py's run, stopped before its 5 mm water run ended) the "
-            "1 cm water crack is long like the viscous ones: l 5.8 %, w(0) 6.1 %, p(0) 8.3 % "
-            "at most, l +3.4 % on average, K_I 0.970 K_eff; the 500 and 100 cP runs on both "
-            "meshes reproduced the rows above (their leak is 1e-5 to 1e-4 of the fluid).\n")
+            + ". **These rows predate git e95eb7e**: this case ran with the default "
+            "leakoff.model = \"coupled\", and water leaks into the demo's 1e-20 m² matrix "
+            "(λ_L = 2k/(μ b), 8300 times the 500 cP fluid's): at the end the fluid on Γ_h was "
+            "0.911 (1 cm) and 0.880 (5 mm) of the injected, which is why the crack was short, "
+            "and shorter with ℓ halved (b ∝ ℓ). The KGD references have no leak-off: "
+            "case.benchmark = \"kgd\" now refuses the coupled model and the demo says "
+            "leakoff.model = \"none\". Without the leak (by hand, git e95eb7e, the old domain) "
+            "the 1 cm crack was long like the viscous ones: l 5.8 %, w(0) 6.1 %, p(0) 8.3 % at "
+            "most, l +3.4 % on average, K_I 0.970 K_eff; on the 8 m × 16 m half plane "
+            "(git a7adcd6): l 5.6 %, w(0) 5.4 %, p(0) 5.2 % at most, l +3.2 % on average, K_I "
+            "1.005 K_eff, w(0) / sharp 0.950 (66 steps, 1 cut-back). At h = ℓ the band is stiffer than the crack it stands for "
+            "(the w(0) / sharp column; its volume about 0.96 of the sharp crack's of its l and "
+            "pressure in the larger plane), and a toughness-dominated crack lengthens with the "
+            "stiffness, l ∝ E'^(2/3). With h = ℓ/2 (ℓ = 2 cm, h = 1 cm, the refinement 6 cm "
+            "wide; 8 m × 16 m; by hand, git a7adcd6) the crack follows the K vertex on "
+            "average: l +0.05 %, w(0) −1.6 %, p(0) +0.04 % over the second half, and at the end "
+            "l +0.6 %, K_I 0.995 K_eff, its volume 0.997 of the sharp crack's; but its tip "
+            "sticks: for 8 s at l = 0.32 m (t = 100–108 s) the pressure rose to +10.3 % and l "
+            "fell 5.2 % behind, until the band broke through 2 cm (ℓ) in one step (cut back to "
+            "0.5 s, 164 staggered iterations), so its largest errors, l 5.2 %, w(0) 3.7 %, "
+            "p(0) 10.3 %, fail l 3 % and p(0) 5 % (70 steps, 1062 s on one core with another "
+            "run alongside). Smaller sticks (t = 61–63, 71, 75 s) reached l −2.8 %, p(0) +9.1 %. "
+            "The K vertex needs h ≤ ℓ/2 and a tip that does not stick; open.\n")
     out.append(
         "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
         "net pressure over the AT1 strength σ_c = sqrt(3 G_c E/(8ℓ)) is p(0)/σ_c = "

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from report import figure, measured, missing, pct, table
 
 NAME = "kgd_leakoff"
@@ -63,7 +65,8 @@ def validation_section(res) -> str:
         "**The initial crack (not the cause).** The case's initial crack age T is the limit's "
         "age at the initial Γ_h of the demo's mesh; Γ_h's initial extent depends on ℓ (the "
         "drawn crack plus the band's reach), so at t = 0 l is off the reference by " + starts
-        + ". That is not why the ℓ = 5 mm crack runs ahead of the limit later: the same run "
+        + ". That was not why the ℓ = 5 mm crack ran ahead of the limit (before git 81852db, "
+        "below): the same run "
         "with T = 7.32 s, the limit's age at its own initial Γ_h (0.0563 m; l at t = 0 on the "
         "reference), was +4.2, +6.1, +6.6 % off at t = 6.7, 10.1, 14.1 s, more than this run "
         "(+2.9 % at 14.1 s; measured by hand, git 61b184a, stopped there). Nor the initial "
@@ -75,6 +78,17 @@ def validation_section(res) -> str:
         "of the leak: the timeseries' leaked volumes by t = 60 s are 2.96e-4 m² on both "
         "meshes, all but the 1.5–2 % stored); a limiter that acts less (δ = 0.02) made the "
         "1 cm crack 7 % short by t = 11 s. (Measured by hand, git 2d8384a.)\n")
+    late = {}
+    for r in res["runs"]:
+        c = r["columns"]
+        t = np.asarray(c["time"])
+        e = np.asarray(c["half_length"])[t >= 0.5 * t[-1]] / np.asarray(
+            c["half_length_reference"])[t >= 0.5 * t[-1]] - 1
+        k = int(np.argmax(np.abs(e)))
+        late[r["name"]] = (float(e.mean()), float(e[k]), float(t[t >= 0.5 * t[-1]][k]))
+    means = " and ".join(f"{100 * m:+.1f} % ({name})" for name, (m, _, _) in late.items())
+    peaks = ", ".join(f"{name} {100 * abs(p):.1f} % at t = {tp:.0f} s"
+                      for name, (_, p, tp) in late.items())
     out.append(
         "**Carter's clock after a rebuild (fixed).** The fracture output's arrival times "
         "(`arrival_time`, git 9d3af2f) showed a rebuilt Γ_h restarting Carter's clock t_0 at "
@@ -83,11 +97,15 @@ def validation_section(res) -> str:
         "limit's ages there (their neighbours 0.4–2.8 s), the 5 mm run's two vertices 18.9 "
         "and 14.1 s younger. A vertex so reset leaks Carter's early, fast rate again, which "
         "at 1 cm offset part of what the limiter removes. Since git 81852db a rebuilt Γ_h "
-        "keeps the ages where the old one covered it (`LubricationMesh.reached`); the 1 cm "
-        "run is then 3.4 % off at most and +1.8 % on average over the second half, instead "
-        "of 3.9 % and −1.4 % (measured by hand, git 81852db; the table above predates it). "
-        "The 5 mm crack runs ahead of the limit: at t = 60 s it reached the vertices beyond "
-        "x ≈ 0.11 m 1.6–5.8 s before the limit did (the arrival times of its final state), "
-        "and is 5.8 % off at most, +3.6 % on average (git 9d3af2f). Open.\n")
+        "keeps the ages where the old one covered it (`LubricationMesh.reached`). The table's "
+        "runs have it, and demos/kgd.toml's 8 m × 16 m half plane (git a7adcd6; the crack "
+        "stores 2 % of its fluid). The two meshes now agree "
+        "on average: l " + means + " over the second half, against −1.4 % and +3.6 % before "
+        "the fix (git 9d3af2f); long on both, as a crack whose leak the limiter cuts (above) "
+        "must be to lose the injected fluid. The largest errors are peaks of the tip's "
+        "stick-slip: " + peaks + ". On the 2 m × 4 m half plane the 1 cm run was 3.4 % off at "
+        "most, +1.8 % on average (by hand, git 81852db): which of the larger plane and its new "
+        "mesh moves it is not measured. Open: the 1 cm run's peak, and the leak the limiter "
+        "removes.\n")
     out.append(measured(res))
     return "\n".join(out)
