@@ -129,11 +129,13 @@ def validation_section(res) -> str:
         "benchmarks/kgd.py's runs; the table is not rewritten yet): "
         "500 cP, h = ℓ = 1 cm: l 5.6 %, w(0) 5.3 %, p(0) 2.7 % at most, l +3.9 % on average, "
         "K_I 0.988 K_eff, w(0) / sharp 0.949 (77 steps, 3 cut-backs); 100 cP: 4.5 %, 4.0 %, "
-        "1.7 %, +3.7 %, 0.999, 0.950 (63 steps); 0.06 cP below. The stiffer plane takes "
+        "1.7 %, +3.7 %, 0.999, 0.950 (63 steps); 500 cP, h = ℓ = 5 mm: 4.8 %, 5.1 %, 3.3 %, "
+        "+4.4 %, 1.007, 0.962 (63 steps); 0.06 cP below. The stiffer plane takes "
         "most of the error out of the viscous cracks' p(0) (4.1 → 2.7 %, 4.8 → 1.7 %) and up "
         "to a point out of their mean l (+4.8 → +3.9 %, +3.8 → +3.7 %), and shows the band's "
-        "own stiffness at h = ℓ (w(0) / sharp 0.95 in every regime): the viscous cracks' "
-        "excess length is not mainly the domain's.\n")
+        "own stiffness at h = ℓ (w(0) / sharp 0.95 in every regime), but not out of the "
+        "5 mm crack's l (+4.2 → +4.4 %): the viscous cracks' excess length is not mainly the "
+        "domain's.\n")
     lefm = [r["lefm"] for r in res["runs"]]
     k_lo, k_hi = (f(x["K_I_over_K_eff"] for x in lefm) for f in (min, max))
     w_lo, w_hi = (f(x["inlet_opening_over_sharp"] for x in lefm) for f in (min, max))
