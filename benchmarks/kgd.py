@@ -21,7 +21,7 @@ The final state of each run is also checked against LEFM with its own pressure (
 the stress intensity it grows at against K_eff, and its inlet opening against a sharp crack's
 of the same length and pressure.
 
-    .venv/bin/python benchmarks/kgd.py --jobs 2     # ~1.5-2 h on 2 cores (water at 5 mm alone 78 min)
+    .venv/bin/python benchmarks/kgd.py --jobs 2     # ~3 h on 2 cores (water at 5 mm alone > 2.5 h)
 """
 
 from __future__ import annotations
