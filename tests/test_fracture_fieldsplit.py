@@ -117,8 +117,10 @@ def test_fieldsplit_index_sets_partition_the_rows_of_the_monolithic_vector(comm,
 def test_unconverged_linear_solves_fail_the_step_with_the_krylov_reason():
     """Two GMRES iterations (solver.max_iterations = 2) never reach 1e-10: the SNES stops
     with a linear-solve failure, the step is cut back, and the error names the KSP reason
-    (−3: iteration limit)."""
+    by name (−3: the iteration limit; for a SNES −3 is the linear-solve failure itself)."""
     table = viscous()
     table["time"] = {"end": 1e-4, "dt": 1e-4, "scheme": "backward_euler"}
-    with pytest.raises(simulation.SimulationError, match="PETSc KSP reason -3"):
+    with pytest.raises(simulation.SimulationError,
+                       match=r"DIVERGED_LINEAR_SOLVE \(-3\).*the linear solver failed: "
+                             r"DIVERGED_MAX_IT \(-3\)"):
         run(table, "fieldsplit", max_iterations=2)
