@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from report import figure, measured, missing, pct, table
+from report_kgd import late_mean_error
 
 NAME = "kgd_leakoff"
 SECTION = "[KGD leak-off](#fracture-kgd-with-carter-leak-off)"
@@ -21,6 +22,16 @@ def summary_rows(res) -> list[list[str]]:
     return [[f"KGD Carter leak-off, {r['name']}, l", f"within {_error(r)['tolerance']:.0%} "
              "of the leak-off limit Q0 sqrt(t)/(2π C_L)", pct(_error(r)["value"], 1),
              "yes" if _error(r)["passed"] else "**no**", SECTION] for r in res["runs"]]
+
+
+def _peak_time(run: dict) -> float:
+    """When l is farthest from the reference over the compared times (s)."""
+    c = run["columns"]
+    t = np.asarray(c["time"], dtype=float)
+    late = t >= run["compared_from_s"]
+    error = np.abs(np.asarray(c["half_length"])[late] / np.asarray(
+        c["half_length_reference"])[late] - 1)
+    return float(t[late][np.argmax(error)])
 
 
 def validation_section(res) -> str:
@@ -78,17 +89,10 @@ def validation_section(res) -> str:
         "of the leak: the timeseries' leaked volumes by t = 60 s are 2.96e-4 m² on both "
         "meshes, all but the 1.5–2 % stored); a limiter that acts less (δ = 0.02) made the "
         "1 cm crack 7 % short by t = 11 s. (Measured by hand, git 2d8384a.)\n")
-    late = {}
-    for r in res["runs"]:
-        c = r["columns"]
-        t = np.asarray(c["time"])
-        e = np.asarray(c["half_length"])[t >= 0.5 * t[-1]] / np.asarray(
-            c["half_length_reference"])[t >= 0.5 * t[-1]] - 1
-        k = int(np.argmax(np.abs(e)))
-        late[r["name"]] = (float(e.mean()), float(e[k]), float(t[t >= 0.5 * t[-1]][k]))
-    means = " and ".join(f"{100 * m:+.1f} % ({name})" for name, (m, _, _) in late.items())
-    peaks = ", ".join(f"{name} {100 * abs(p):.1f} % at t = {tp:.0f} s"
-                      for name, (_, p, tp) in late.items())
+    means = " and ".join(f"{100 * late_mean_error(r):+.1f} % ({r['name']})"
+                         for r in res["runs"])
+    peaks = ", ".join(f"{r['name']} {pct(r['max_relative_errors']['half_length'], 1)} at "
+                      f"t = {_peak_time(r):.0f} s" for r in res["runs"])
     out.append(
         "**Carter's clock after a rebuild (fixed).** The fracture output's arrival times "
         "(`arrival_time`, git 9d3af2f) showed a rebuilt Γ_h restarting Carter's clock t_0 at "
