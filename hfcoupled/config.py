@@ -270,8 +270,8 @@ def _keys() -> list[Key]:
           "fracture.flow is not none (one broken cell on each side).", _nonnegative,
           derived=lambda c: damage_mesh_size(c) if c["fracture.flow"] != "none" else 0.0),
         K("fracture.min_aperture", float, 1e-7, "m", "> 0",
-          "w_0: the cubic law uses w_0 + max(w, 0), so that closed parts still conduct a "
-          "little.", _positive),
+          "w_0: the cubic law uses w_0 + max(w, 0) (w taken as 0 at the tips), so that "
+          "closed parts and the tips still conduct a little.", _positive),
         K("fracture.initial_pressure", float, _REQUIRED, "Pa", ">= 0",
           "Fluid pressure in the initial cracks at t = 0 (absolute; their fluid volume is "
           "the opening it gives). Default: insitu.pore_pressure. A crack held closed has no "

@@ -528,6 +528,11 @@ class LubricationMesh:
         self._ends = np.bincount(np.searchsorted(self.all_dofs_sorted, self.edges.ravel()),
                                  minlength=len(self.all_dofs)) == 1
         self.source_dofs = self._source_dofs()
+        # the tips: the ends of Γ_h that are not sources (local Γ dofs, owned and ghosts)
+        sub_imap_all = np.arange(sub_imap.size_local + sub_imap.num_ghosts, dtype=np.int32)
+        tips = np.setdiff1d(self.all_dofs_sorted[self._ends],
+                            [dof for dof in self.source_dofs if dof >= 0])
+        self.tip_dofs = np.flatnonzero(np.isin(sub_imap.local_to_global(sub_imap_all), tips))
         self._lumped_form = fem.form(ufl.TestFunction(self.space) * ufl.dx(domain=self.mesh))
         self.lumped_mass = self.attribution = self.load_attribution = None
         self.move_vertices(self.positions if positions is None else positions)

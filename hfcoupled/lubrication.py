@@ -65,10 +65,20 @@ fluid mass is unchanged, the balance stays exact) and it vanishes with the step'
 change; a pressure mode of wavenumber k sees it as a compliance τk² next to the crack's own
 4/(E'k), i.e. a relative (β/4)(h/ℓ)²(kℓ)³: 0.2 % at the wavelength 20ℓ for β = 1, h = ℓ/2,
 but 15 times the crack's compliance at the grid scale k = π/h.
-Tips: zero flux (natural). A minimum aperture w_0 > 0 replaces w by w_0 + max(w, 0) in k so that
-the equation stays non-degenerate where the crack is closed; storage uses the stored volume
-L_i w̃_i that the coupling gives (``stored_volume``: the band's opening volume, with its caps
-at the tips, hfcoupled/fracture.py), so the balance is exact.
+Tips: zero flux (natural), and in k the aperture is taken as 0 at the tips (the ends of Γ_h that
+are not sources), as a sharp crack's is: k's aperture is the P1 interpolant of the vertex apertures
+with the tips' set to 0 (:meth:`ReynoldsFlow.mobility_aperture`). The band's own aperture at a tip
+is not 0 (its tip is blunt over ℓ: at h = ℓ = 1 cm, 500 cP, w(tip) = 8 µm against w(0) = 56 µm),
+and with it in k the last edge let the fluid through too easily: the net pressure at the tip stayed
+positive where the sharp crack's falls to a suction, and the crack ran long and thin (KGD demo, 1
+rank, over the second half: l 3.9 % longer than the transition solution on average, at most 5.6 %,
+p(0) 2.7 % off at most; with the tips at 0 +2.6 %, 3.5 % and 0.8 %, about the excess a band 5 %
+stiffer than the crack gives. Water, whose pressure is uniform, does not notice. The product w χ
+instead, which is not 0 but tapers the whole last edge, gave +2.4 % and 3.8 % but a 10 % pressure
+peak where the tip stuck for a step). A minimum aperture w_0 > 0 is added, k(w_0 + max(w, 0)), so
+that the equation stays non-degenerate where the crack is closed and at the tips; storage uses the
+stored volume L_i w̃_i that the coupling gives (``stored_volume``: the band's opening volume, with
+its caps at the tips, hfcoupled/fracture.py), so the balance is exact.
 """
 
 from __future__ import annotations
@@ -143,6 +153,9 @@ class ReynoldsFlow:
         space = gamma.space
         self.pressure = fem.Function(space, name="fracture_pressure_excess")
         self.aperture = fem.Function(space, name="aperture")
+        self.away_from_tips = fem.Function(space, name="away_from_tips")  # χ: 0 at tips, else 1
+        self.away_from_tips.x.array[:] = 1.0
+        self.away_from_tips.x.array[gamma.tip_dofs] = 0.0
         self.previous_pressure = fem.Function(space, name="previous_pressure")  # p^n (Pa)
         self.previous_volume = np.zeros(len(self.pressure.x.array))  # V^n (m²), local
         # ΔX^n (m², local): the last step's V^n − V^{n−1} + leak − injected, for BDF2
@@ -174,9 +187,24 @@ class ReynoldsFlow:
         """L_i (m) at the owned vertices, of Γ_h's current geometry."""
         return self.gamma.lumped_mass.array_r[: self.gamma.num_owned]
 
+    def mobility_aperture(self):
+        """The aperture k sees (m): the P1 interpolant of the vertex apertures with the tips'
+        set to 0 (module docstring, Tips), a UFL expression of ``aperture``.
+
+        On an edge from a vertex a to a tip, χ = ``away_from_tips`` falls from 1 to 0 and
+        the aperture w = w_tip + χ (w_a − w_tip), so w_a = w + (1 − χ) ∂w/∂χ with
+        ∂w/∂χ = ∇w·∇χ/|∇χ|², and the interpolant is w_a χ; elsewhere ∇χ = 0 and it is w."""
+        w, chi = self.aperture, self.away_from_tips
+        slope = ufl.inner(ufl.grad(chi), ufl.grad(chi))
+        on_tip_edge = ufl.gt(slope, 0.0)
+        from_the_tip = ufl.inner(ufl.grad(w), ufl.grad(chi)) / ufl.conditional(on_tip_edge,
+                                                                                 slope, 1.0)
+        return ufl.conditional(on_tip_edge, (w + (1 - chi) * from_the_tip) * chi, w)
+
     def mobility(self):
-        """k (m^{2+1/n}/(Pa^{1/n} s)... = m³/(Pa s) for n = 1)."""
-        w = self.min_aperture + ufl.max_value(self.aperture, 0.0)
+        """k (m^{2+1/n}/(Pa^{1/n} s)... = m³/(Pa s) for n = 1) of w_0 + max(w, 0), w the
+        :meth:`mobility_aperture`."""
+        w = self.min_aperture + ufl.max_value(self.mobility_aperture(), 0.0)
         n, modulus = self.fluid.index, self.fluid.modulus
         if n == 1.0:
             return w**3 / modulus

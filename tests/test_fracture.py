@@ -8,6 +8,7 @@ on 1 and 2 ranks (a mesh built on one rank, compared with the distributed one).
 
 import basix.ufl
 import numpy as np
+import pytest
 from mpi4py import MPI
 from scipy.spatial import cKDTree
 
@@ -86,6 +87,38 @@ def test_the_network_does_not_depend_on_the_partition(comm):
         return points[np.lexsort(np.round(points, 9).T[::-1])]
 
     assert np.allclose(ordered(distributed.points), ordered(alone.points), atol=1e-12)
+
+
+def tip_points(comm, segments, sources):
+    """Points of Γ_h's tip dofs (gathered from their owners, sorted by x) and the network."""
+    field, network = extract(comm, segments, sources)
+    shares = fem.functionspace(field.space.mesh, ("Lagrange", 1))
+    gamma = fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares)
+    owned = gamma.tip_dofs[gamma.tip_dofs < gamma.num_owned]
+    points = np.concatenate(comm.allgather(gamma.points[owned])).reshape(-1, 2)
+    return points[np.argsort(points[:, 0])], network
+
+
+STRAIGHT = [((0.3, 0.5), (0.7, 0.5))]
+BRANCHED = [((0.3, 0.5), (0.5, 0.5)), ((0.5, 0.5), (0.65, 0.65)), ((0.5, 0.5), (0.65, 0.35))]
+
+
+@pytest.mark.parametrize("segments, sources, ends", [
+    (STRAIGHT, [(0.5, 0.5)], [(0.3, 0.5), (0.7, 0.5)]),   # a well in the middle: two tips
+    (STRAIGHT, [(0.3, 0.5)], [(0.7, 0.5)]),               # a well at one end: one
+    (BRANCHED, [(0.35, 0.5)], [(0.3, 0.5), (0.65, 0.35), (0.65, 0.65)])])
+def test_the_tips_are_the_ends_of_the_fracture_that_are_not_sources(comm, segments, sources,
+                                                                      ends):
+    """The mobility's aperture vanishes at these (lubrication.ReynoldsFlow): the ends of Γ_h
+    (ridge vertices of one edge) near the drawn ends, not a well at an end; each once."""
+    points, network = tip_points(comm, segments, sources)
+    assert len(points) == len(ends)
+    ridge_ends = network.points[degrees(network) == 1]
+    for point in points:
+        assert np.linalg.norm(ridge_ends - point, axis=1).min() < 1e-9
+    nearest = np.linalg.norm(points[:, None, :] - np.array(ends)[None], axis=2)
+    assert sorted(nearest.argmin(axis=1)) == list(range(len(ends)))
+    assert nearest.min(axis=1).max() <= 2 * (OVERSHOOT + H)
 
 
 def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):

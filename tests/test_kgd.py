@@ -8,12 +8,13 @@ the embedded crack line, here over 20 s instead of the demo's 120 s (13 steps): 
 
 * LEFM: the stress intensity of the final computed pressure on a crack of the measured l
   (analytical.crack_stress_intensity) is the band's toughness K_eff = K_IC sqrt(1 + 3h/(8ℓ))
-  within 3 %: the crack grows at the right toughness (measured 0.999 K_eff; with
+  within 3 %: the crack grows at the right toughness (measured 1.023 K_eff; with
   fracture.tip_load = "faces", the face load ending at Γ_h's tips, 1.24 K_eff over 40 s).
 * Against the transition solution at K_eff, over the second half: l, w(0) and p(0) within
-  10 % (measured 6.7, 7.6, 5.0 %, 1 rank, the 8 m x 16 m half plane of git 62c1052; over the
-  demo's 120 s 5.6, 5.3, 2.7 %). Not the issue's l 5 %: at l/ℓ <= 11 the band's tip region is
-  as large as the viscous tip's, where the reference's pressure drops to suction;
+  10 % (measured 3.6, 5.6, 1.6 %, 1 rank, the 8 m x 16 m half plane, the aperture at the tips
+  taken as 0 in the flow: hfcoupled/lubrication.py; over the demo's 120 s 3.5, 4.0, 0.8 %).
+  Before that change 6.7, 7.6, 5.0 %. Not the issue's tolerances: at l/ℓ <= 11 the band's tip
+  region is as large as the viscous tip's, where the reference's pressure drops to suction;
   benchmarks/kgd.py measures the demo's case and the same case at ℓ = h = 5 mm at the
   issue's tolerances (docs/validation.md, KGD).
 """
