@@ -9,12 +9,13 @@ on 1 and 2 ranks (a mesh built on one rank, compared with the distributed one).
 import basix.ufl
 import numpy as np
 import pytest
+import ufl
 from mpi4py import MPI
 from scipy.spatial import cKDTree
 
 from dolfinx import fem
 
-from hfcoupled import damage, fracture, meshing
+from hfcoupled import damage, fracture, lubrication, meshing
 from hfcoupled.metrics import PointSampler
 
 ELL, H = 0.02, 0.01   # m: ℓ and h in the band
@@ -119,6 +120,30 @@ def test_the_tips_are_the_ends_of_the_fracture_that_are_not_sources(comm, segmen
     nearest = np.linalg.norm(points[:, None, :] - np.array(ends)[None], axis=2)
     assert sorted(nearest.argmin(axis=1)) == list(range(len(ends)))
     assert nearest.min(axis=1).max() <= 2 * (OVERSHOOT + H)
+
+
+def test_the_flow_sees_no_aperture_at_the_tips(comm):
+    """The mobility's aperture (lubrication.ReynoldsFlow.mobility_aperture) is the P1
+    interpolant of the vertex apertures with the tips' set to 0: for an aperture w = 1 + x
+    (m, any values would do) its integral over Γ_h is that of w less, on each tip edge from a
+    to the tip, h_e (w_a + w_tip)/2 − h_e w_a/2 = h_e w_tip/2."""
+    field, network = extract(comm, STRAIGHT, [(0.5, 0.5)])
+    shares = fem.functionspace(field.space.mesh, ("Lagrange", 1))
+    gamma = fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares)
+    flow = lubrication.ReynoldsFlow(gamma, lubrication.Fluid(), lubrication.Leakoff(), 1e-7)
+    flow.aperture.interpolate(lambda x: 1.0 + x[0])
+    dx = ufl.dx(domain=gamma.mesh)
+
+    def integral(expression):
+        return comm.allreduce(fem.assemble_scalar(fem.form(expression * dx)), op=MPI.SUM)
+
+    points = np.concatenate(comm.allgather(gamma.points[: gamma.num_owned])).reshape(-1, 2)
+    ordered = np.sort(points[:, 0])   # a straight Γ_h along y = 0.5: its vertices by x
+    tip_edges = ((ordered[1] - ordered[0], ordered[0]), (ordered[-1] - ordered[-2], ordered[-1]))
+    removed = sum(h_e * (1.0 + x_tip) / 2 for h_e, x_tip in tip_edges)
+    assert integral(flow.mobility_aperture()) == pytest.approx(
+        integral(flow.aperture) - removed, rel=1e-12)
+    assert integral(flow.mobility()) > 0  # w_0 keeps it conducting at the tips
 
 
 def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
