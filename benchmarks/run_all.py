@@ -1,6 +1,6 @@
 """Run every benchmark, then regenerate docs/validation.md, docs/performance.md and the figures.
 
-    .venv/bin/python benchmarks/run_all.py            # what `make bench` runs (~4-5 h on 2 cores)
+    .venv/bin/python benchmarks/run_all.py            # what `make bench` runs (~5-6 h on 2 cores)
     .venv/bin/python benchmarks/run_all.py --only mandel_convergence early_time_oscillation
     .venv/bin/python benchmarks/run_all.py --docs-only  # no runs: figures + docs from the JSON
 
