@@ -178,7 +178,8 @@ def validation_section(res) -> str:
         f"{-100 * x['length_sensitivity'] * (x['K_I_over_K_eff']['l'] - 1):+.1f} %"
         for x in (r["tip_suction"] for r in res["runs"]))
     out.append(
-        "**The viscous cracks' excess length (open).** The cracks grow at K_eff (the K_I "
+        "**The viscous cracks' excess length (found: the flow at the tips).** The cracks grow "
+        "at K_eff (the K_I "
         "column). On the demo's mesh the toughness-dominated crack is long too, once its rock "
         "is impermeable (below), but it is the band's stiffness there, which h = ℓ/2 takes "
         "out; the viscous cracks stay long at h = ℓ/2. Their excess falls slowly with ℓ (the "
@@ -203,7 +204,15 @@ def validation_section(res) -> str:
         "fraction of the reference's at the same x/l, 0.945–0.96 of it on average from the "
         "inlet to 0.85 l (the final states of the 1 cm runs of the three fluids and of "
         "h = ℓ/2 at 500 cP): the crack has the reference's shape and volume, but is longer "
-        "and thinner.\n")
+        "and thinner. It was the flow: the band's tip vertex kept an aperture (8 µm against "
+        "56 µm at the well, 500 cP, h = ℓ = 1 cm), the fluid got through the last edge too "
+        "easily and the tip's net pressure stayed at +0.45 MPa where the reference's falls to "
+        "a suction. Since git a4d4fed the flow takes the aperture at the tips as 0 "
+        "(hfcoupled/lubrication.py): the demo's run (1 rank, by hand) l 3.5 %, w(0) 4.0 %, "
+        "p(0) 0.8 % at most, l +2.6 % on average (before: 5.6, 5.3, 2.7 %, +3.9 %), 63 steps "
+        "without a cut-back; against a reference at K_eff with E' 5 % higher (the band's "
+        "stiffness at h = ℓ) l +0.8 %, w(0) −1.9 %, p(0) −2.0 % on average. The water run "
+        "does not change (its pressure is uniform). The table's runs predate it.\n")
     tough = [r for r in res["runs"] if r["regime"].startswith("toughness-dominated")]
     if tough:
         out.append(
