@@ -299,7 +299,10 @@ def performance_section(res) -> str:
         "records and set-up (rank 0's clocks). These runs predate git 62c1052, which put the "
         "demo on an 8 m × 16 m half plane (14.6k dofs): its 1-rank run there took 579 s with "
         "another run alongside, 77 steps, 2585 Newton and 1206 staggered iterations, the "
-        "Newton solves 546 s of it (by hand from benchmarks/kgd.py's run, git a7adcd6).\n")
+        "Newton solves 546 s of it (by hand from benchmarks/kgd.py's run, git a7adcd6); with "
+        "the tips' aperture at 0 in the flow (git a4d4fed) 320 s with another run alongside, "
+        "63 steps, 2411 Newton and 1054 staggered iterations, no cut-back (by hand, the same "
+        "way).\n")
     out.append(table(["ranks", "dofs", "wall [s]", "steps", "Newton its", "staggered its",
                       "assembly", "aperture operator", "linear solve + rest of Newton",
                       "damage", "extraction", "other"], rows) + "\n")
