@@ -90,11 +90,16 @@ def test_the_network_does_not_depend_on_the_partition(comm):
     assert np.allclose(ordered(distributed.points), ordered(alone.points), atol=1e-12)
 
 
-def tip_points(comm, segments, sources):
-    """Points of Γ_h's tip dofs (gathered from their owners, sorted by x) and the network."""
+def lubrication_mesh(comm, segments, sources):
+    """Γ_h of the banded segments and its network."""
     field, network = extract(comm, segments, sources)
     shares = fem.functionspace(field.space.mesh, ("Lagrange", 1))
-    gamma = fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares)
+    return fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares), network
+
+
+def tip_dof_points(comm, segments, sources):
+    """Points of Γ_h's tip dofs (gathered from their owners, sorted by x) and the network."""
+    gamma, network = lubrication_mesh(comm, segments, sources)
     owned = gamma.tip_dofs[gamma.tip_dofs < gamma.num_owned]
     points = np.concatenate(comm.allgather(gamma.points[owned])).reshape(-1, 2)
     return points[np.argsort(points[:, 0])], network
@@ -112,7 +117,7 @@ def test_the_tips_are_the_ends_of_the_fracture_that_are_not_sources(comm, segmen
                                                                       ends):
     """The mobility's aperture vanishes at these (lubrication.ReynoldsFlow): the ends of Γ_h
     (ridge vertices of one edge) near the drawn ends, not a well at an end; each once."""
-    points, network = tip_points(comm, segments, sources)
+    points, network = tip_dof_points(comm, segments, sources)
     assert len(points) == len(ends)
     ridge_ends = network.points[degrees(network) == 1]
     for point in points:
@@ -127,9 +132,7 @@ def test_the_flow_sees_no_aperture_at_the_tips(comm):
     interpolant of the vertex apertures with the tips' set to 0: for an aperture w = 1 + x
     (m, any values would do) its integral over Γ_h is that of w less, on each tip edge from a
     to the tip, h_e (w_a + w_tip)/2 − h_e w_a/2 = h_e w_tip/2."""
-    field, network = extract(comm, STRAIGHT, [(0.5, 0.5)])
-    shares = fem.functionspace(field.space.mesh, ("Lagrange", 1))
-    gamma = fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares)
+    gamma, _ = lubrication_mesh(comm, STRAIGHT, [(0.5, 0.5)])
     flow = lubrication.ReynoldsFlow(gamma, lubrication.Fluid(), lubrication.Leakoff(), 1e-7)
     flow.aperture.interpolate(lambda x: 1.0 + x[0])
     dx = ufl.dx(domain=gamma.mesh)
