@@ -56,6 +56,15 @@ def summary_rows(res) -> list[list[str]]:
                 rows.append([f"KGD {r['name']} (K_m = {r['K_m']:.2f}), {label}",
                              f"within {check['tolerance']:.0%} of {r['solution']} at K_eff",
                              pct(check["value"], 1), _met(check), SECTION])
+        if r["regime"].startswith("toughness-dominated"):
+            # the seed's three fluids are also the issue's transition cases (l 5 %, w(0) 10 %)
+            for key, label, tolerance in (("half_length", "l", 0.05),
+                                          ("inlet_opening", "w(0)", 0.10)):
+                value = r["max_relative_errors"][key]
+                rows.append([f"KGD {r['name']} (K_m = {r['K_m']:.2f}), {label}, as a "
+                             "transition case", f"within {tolerance:.0%} of {r['solution']} "
+                             "at K_eff", pct(value, 1), "yes" if value < tolerance else "**no**",
+                             SECTION])
     p = res.get("parallel")
     if p is not None:
         ok = p["difference_from_1_rank"] <= res["ranks_tolerance"]
@@ -120,22 +129,16 @@ def validation_section(res) -> str:
         "Against the nominal K_IC the errors are larger where toughness matters: the "
         "phase-field crack on these meshes is tougher by sqrt(1 + 3h/(8ℓ)) = 1.17.\n")
     out.append(
-        "**The domain.** The reference's plane is infinite. The table's runs (its git below) "
-        "had a 2 m × 4 m half plane (free top and right sides), in which a static band of "
-        "l = 0.35 m under a uniform pressure held 5.8 % more fluid than in 8 m × 16 m or "
-        "16 m × 32 m ones (far field 0.4 m; 1.6 % more in 4 m × 8 m); since git 62c1052 the "
-        "demo's half plane is 8 m × 16 m with a far field of 0.8 m, within 0.4 % of those "
-        "(14.6k dofs instead of 12.3k; measured by hand). Rerun so (git a7adcd6, by hand from "
-        "benchmarks/kgd.py's runs; the table is not rewritten yet): "
-        "500 cP, h = ℓ = 1 cm: l 5.6 %, w(0) 5.3 %, p(0) 2.7 % at most, l +3.9 % on average, "
-        "K_I 0.988 K_eff, w(0) / sharp 0.949 (77 steps, 3 cut-backs); 100 cP: 4.5 %, 4.0 %, "
-        "1.7 %, +3.7 %, 0.999, 0.950 (63 steps); 500 cP, h = ℓ = 5 mm: 4.8 %, 5.1 %, 3.3 %, "
-        "+4.4 %, 1.007, 0.962 (63 steps); 0.06 cP below. The stiffer plane takes "
-        "most of the error out of the viscous cracks' p(0) (4.1 → 2.7 %, 4.8 → 1.7 %) and up "
-        "to a point out of their mean l (+4.8 → +3.9 %, +3.8 → +3.7 %), and shows the band's "
-        "own stiffness at h = ℓ (w(0) / sharp 0.95 in every regime), but not out of the "
-        "5 mm crack's l (+4.2 → +4.4 %): the viscous cracks' excess length is not mainly the "
-        "domain's.\n")
+        "**The domain.** The reference's plane is infinite. In the 2 m × 4 m half plane the "
+        "demo had until git 62c1052 (free top and right sides) a static band of l = 0.35 m "
+        "under a uniform pressure held 5.8 % more fluid than in 8 m × 16 m or 16 m × 32 m ones "
+        "(far field 0.4 m; 1.6 % more in 4 m × 8 m); the demo's 8 m × 16 m half plane, with a "
+        "far field of 0.8 m, is within 0.4 % of those (14.6k dofs instead of 12.3k; measured "
+        "by hand). The larger plane took most of the error out of the viscous cracks' p(0) "
+        "(500 cP, h = ℓ = 1 cm: 4.1 → 2.7 %; 100 cP: 4.8 → 1.7 %) but little out of their "
+        "mean l (+4.8 → +3.9 %, +3.8 → +3.7 %; 500 cP at 5 mm +4.2 → +4.4 %; benchmarks/kgd.py "
+        "at git 09b5e5c and a7adcd6, before the tips' fix below): the viscous cracks' excess "
+        "length was not mainly the domain's.\n")
     lefm = [r["lefm"] for r in res["runs"]]
     k_lo, k_hi = (f(x["K_I_over_K_eff"] for x in lefm) for f in (min, max))
     w_lo, w_hi = (f(x["inlet_opening_over_sharp"] for x in lefm) for f in (min, max))
@@ -177,75 +180,81 @@ def validation_section(res) -> str:
     implied = ", ".join(
         f"{-100 * x['length_sensitivity'] * (x['K_I_over_K_eff']['l'] - 1):+.1f} %"
         for x in (r["tip_suction"] for r in res["runs"]))
+    demo = res["runs"][0]
+    viscous = [r for r in res["runs"] if r["regime"].startswith("toughness-viscosity")]
+    v_lo, v_hi = (f(late_mean_error(r) for r in viscous) for f in (min, max))
     out.append(
-        "**The viscous cracks' excess length (found: the flow at the tips).** The cracks grow "
-        "at K_eff (the K_I "
-        "column). On the demo's mesh the toughness-dominated crack is long too, once its rock "
-        "is impermeable (below), but it is the band's stiffness there, which h = ℓ/2 takes "
-        "out; the viscous cracks stay long at h = ℓ/2. Their excess falls slowly with ℓ (the "
-        "mean errors above) and with Δt: the demo with "
-        "Δt_max = 1 s and Δt₁ = 0.5 s instead of 2 s and 1 s (backward Euler) gave l / w(0) "
-        "/ p(0) 5.2 / 4.9 / 3.6 % instead of 5.8 / 5.5 / 4.1 %, l 0.3–0.6 points closer over "
-        "the whole run, and BDF2 (`time.scheme = \"bdf2\"`) on the demo's steps 5.1 / 5.0 / "
-        "3.9 % (measured by hand, git 6940903): the time discretisation's share is about half a "
-        "point. A candidate is the tip: the reference's net pressure drops to suction within "
-        "the last per cent of l (the fluid must still reach the tip, where w → 0), and a band "
-        "cannot carry that drop over its tip region, about 2ℓ. The reference's own pressure "
-        "with its last ℓ (2ℓ) held at its value at l − ℓ (l − 2ℓ) gives K_I / K_eff = "
-        f"{suction} (`tip_suction` in benchmarks/kgd.py, at each run's final t_eff): the "
-        "suction the band misses grows with the viscosity and vanishes toward the K vertex. Read "
-        "as a toughness deficit (−sensitivity × excess over ℓ), though, it would lengthen the "
-        f"cracks by only {implied} (the table's order), less than the mean excess in every "
-        "viscous run; if the tip is the cause, it acts through the flow (the fluid reaching "
-        "the tip region at a higher pressure), which these numbers do not measure. Nor is it "
-        "the band's discretisation across its width: with h = ℓ/2 at ℓ = 1 cm (500 cP, the "
-        "old domain; by hand, git 37175ac) l 5.1 %, w(0) 5.4 %, p(0) 6.1 % at most, l +4.4 % on "
-        "average (h = ℓ: 5.8 %, +4.8 %). In every run the computed opening is a nearly uniform "
-        "fraction of the reference's at the same x/l, 0.945–0.96 of it on average from the "
-        "inlet to 0.85 l (the final states of the 1 cm runs of the three fluids and of "
-        "h = ℓ/2 at 500 cP): the crack has the reference's shape and volume, but is longer "
-        "and thinner. It was the flow: the band's tip vertex kept an aperture (8 µm against "
-        "56 µm at the well, 500 cP, h = ℓ = 1 cm), the fluid got through the last edge too "
-        "easily and the tip's net pressure stayed at +0.45 MPa where the reference's falls to "
-        "a suction. Since git a4d4fed the flow takes the aperture at the tips as 0 "
-        "(hfcoupled/lubrication.py): the demo's run (1 rank, by hand) l 3.5 %, w(0) 4.0 %, "
-        "p(0) 0.8 % at most, l +2.6 % on average (before: 5.6, 5.3, 2.7 %, +3.9 %), 63 steps "
-        "without a cut-back; against a reference at K_eff with E' 5 % higher (the band's "
-        "stiffness at h = ℓ) l +0.8 %, w(0) −1.9 %, p(0) −2.0 % on average. The water run "
-        "does not change (its pressure is uniform). The table's runs predate it.\n")
+        "**The viscous cracks' excess length (found: the flow at the tips; about 1 % still "
+        "open).** The cracks grow at K_eff (the K_I column). Until git a4d4fed the viscous "
+        "cracks ran long by +3.3 to +4.4 % on average over the second half (git a7adcd6, the "
+        "same plane and meshes: 500 cP, h = ℓ = 1 cm, l 5.6 %, w(0) 5.3 %, p(0) 2.7 % at most, "
+        "77 steps, 3 cut-backs), and the excess fell only slowly with ℓ and with Δt: the demo "
+        "with Δt_max = 1 s and Δt₁ = 0.5 s instead of 2 s and 1 s (backward Euler) gave l / "
+        "w(0) / p(0) 5.2 / 4.9 / 3.6 % instead of 5.8 / 5.5 / 4.1 %, and BDF2 (`time.scheme = "
+        "\"bdf2\"`) 5.1 / 5.0 / 3.9 % (the 2 m × 4 m plane; measured by hand, git 6940903): "
+        "the time discretisation's share is about half a point. Nor was it the band's "
+        "discretisation across its width: h = ℓ/2 at ℓ = 1 cm gave l 5.1 %, l +4.4 % on "
+        "average against 5.8 %, +4.8 % at h = ℓ (500 cP, the 2 m × 4 m plane; by hand, git "
+        "37175ac). The computed opening was a nearly uniform fraction of the reference's at "
+        "the same x/l, 0.945–0.96 of it from the inlet to 0.85 l: the crack had the "
+        "reference's volume, but was longer and thinner. The reference's net pressure drops "
+        "to suction within the last per cent of l, which a band cannot carry over its tip "
+        "region, about 2ℓ: the reference's own pressure with its last ℓ (2ℓ) held at its value "
+        f"at l − ℓ (l − 2ℓ) gives K_I / K_eff = {suction} (`tip_suction` in "
+        "benchmarks/kgd.py, at each run's final t_eff), but read as a toughness deficit "
+        "(−sensitivity × excess over ℓ) it would lengthen the cracks by only "
+        f"{implied} (the table's order). It was the flow: the band's tip vertex kept an "
+        "aperture (8 µm against 56 µm at the well, 500 cP, h = ℓ = 1 cm), the fluid got "
+        "through the last edge too easily and the tip's net pressure stayed at +0.45 MPa "
+        "where the reference's falls to a suction. Since git a4d4fed (the table's runs) the "
+        "flow takes the aperture at the tips as 0 (hfcoupled/lubrication.py): the demo's l / "
+        "w(0) / p(0) fell to "
+        + " / ".join(pct(demo["max_relative_errors"][k], 1) for k, _ in QUANTITIES)
+        + f" at most, l {100 * late_mean_error(demo):+.1f} % on average, "
+        f"{demo['steps']} steps and {int(sum(demo['columns']['cutbacks']))} cut-backs; the "
+        f"viscous runs' mean excess is {100 * v_lo:+.1f} to {100 * v_hi:+.1f} %. Part of it is "
+        "the band's stiffness (below, the toughness-dominated crack): against a reference at "
+        "K_eff with E' 5 % higher the demo's run is l +0.8 %, w(0) −1.9 %, p(0) −2.0 % on "
+        "average (a fit by hand, git a4d4fed). The water run did not change (its pressure is "
+        "uniform).\n")
     tough = [r for r in res["runs"] if r["regime"].startswith("toughness-dominated")]
     if tough:
+        implied_k = "; ".join(
+            f"{r['name']}: l {100 * late_mean_error(r):+.1f} %, w(0) "
+            f"{100 * late_mean_error(r, *OPENING):+.1f} %, p(0) "
+            f"{100 * late_mean_error(r, 'well_pressure_0', 'inlet_net_pressure_reference'):+.1f} "
+            "% on average against "
+            f"{100 * ((1 / r['lefm']['inlet_opening_over_sharp']) ** (2 / 3) - 1):+.1f}, "
+            f"{100 * (r['lefm']['inlet_opening_over_sharp'] ** (2 / 3) - 1):+.1f}, "
+            f"{100 * (r['lefm']['inlet_opening_over_sharp'] ** (1 / 3) - 1):+.1f} %"
+            for r in tough)
         out.append(
-            "**The toughness-dominated crack (open).** "
-            + "; ".join(f"{r['name']}: l {100 * late_mean_error(r):+.1f} %, w(0) "
-                        f"{100 * late_mean_error(r, *OPENING):+.1f} % "
-                        f"on average, {int(sum(r['columns']['staggered_iterations']))} staggered "
-                        f"iterations, {int(sum(r['columns']['cutbacks']))} cut-backs"
-                        for r in tough)
-            + ". **These rows predate git e95eb7e**: this case ran with the default "
-            "leakoff.model = \"coupled\", and water leaks into the demo's 1e-20 m² matrix "
-            "(λ_L = 2k/(μ b), 8300 times the 500 cP fluid's): at the end the fluid on Γ_h was "
-            "0.911 (1 cm) and 0.880 (5 mm) of the injected, which is why the crack was short, "
-            "and shorter with ℓ halved (b ∝ ℓ). The KGD references have no leak-off: "
-            "case.benchmark = \"kgd\" now refuses the coupled model and the demo says "
-            "leakoff.model = \"none\". Without the leak (by hand, git e95eb7e, the old domain) "
-            "the 1 cm crack was long like the viscous ones: l 5.8 %, w(0) 6.1 %, p(0) 8.3 % at "
-            "most, l +3.4 % on average, K_I 0.970 K_eff; on the 8 m × 16 m half plane "
-            "(git a7adcd6): l 5.6 %, w(0) 5.4 %, p(0) 5.2 % at most, l +3.2 % on average, K_I "
-            "1.005 K_eff, w(0) / sharp 0.950 (66 steps, 1 cut-back). At h = ℓ the band is "
-            "stiffer than the crack it stands for "
-            "(the w(0) / sharp column; its volume about 0.96 of the sharp crack's of its l and "
-            "pressure in the larger plane), and a toughness-dominated crack lengthens with the "
-            "stiffness, l ∝ E'^(2/3). With h = ℓ/2 (ℓ = 2 cm, h = 1 cm, the refinement 6 cm "
-            "wide; 8 m × 16 m; by hand, git a7adcd6) the crack follows the K vertex on "
-            "average: l +0.05 %, w(0) −1.6 %, p(0) +0.04 % over the second half, and at the end "
-            "l +0.6 %, K_I 0.995 K_eff, its volume 0.997 of the sharp crack's; but its tip "
-            "sticks: for 8 s at l = 0.32 m (t = 100–108 s) the pressure rose to +10.3 % and l "
-            "fell 5.2 % behind, until the band broke through 2 cm (ℓ) in one step (cut back to "
-            "0.5 s, 164 staggered iterations), so its largest errors, l 5.2 %, w(0) 3.7 %, "
-            "p(0) 10.3 %, fail l 3 % and p(0) 5 % (70 steps, 1062 s on one core with another "
-            "run alongside). Smaller sticks (t = 61–63, 71, 75 s) reached l −2.8 %, p(0) +9.1 %. "
-            "The K vertex needs h ≤ ℓ/2 and a tip that does not stick; open.\n")
+            "**The toughness-dominated crack (open: l 3 %).** The K vertex's l ∝ E'^(2/3), "
+            "w ∝ E'^(−2/3), p ∝ E'^(−1/3) at a given toughness, and the band at h = ℓ is "
+            "stiffer than the crack it stands for: read as an E' raised by the inverse of the "
+            "w(0) / sharp column, that stiffness alone gives "
+            f"{implied_k} (the run's mean errors against that estimate). "
+            "A static band of the demo's (drawn to 0.35 m on the demo's mesh, 1 MPa, no "
+            "growth) holds 0.998, 0.983, 0.968 of a sharp crack's fluid at h = ℓ = 1 cm, 5 mm, "
+            "2.5 mm, and 1.020, 1.001 at h = ℓ/2 (ℓ = 1 cm, 5 mm; the band's overshoot past the "
+            "drawn tip adds about ℓ/l to it): beyond that overshoot the band is 3–4 % too "
+            "stiff at h = ℓ and about 2 % at h = ℓ/2, a discretisation error at fixed h/ℓ that "
+            "does not fall with ℓ (the Sneddon benchmark, h = ℓ/2, heads the same way: its "
+            "area error falls to -0.1 % at a/ℓ = 160 and still falls). (Measured by hand, "
+            "git f635ea8.) So the K vertex's l within 3 % needs a less stiff band than h = ℓ gives (h ≤ ℓ/2) and, there, a tip that does not stick. "
+            "Two runs before this table, by hand: the default leakoff.model = \"coupled\" let "
+            "water leak into the 1e-20 m² matrix (λ_L = 2k/(μ b), 8300 times the 500 cP "
+            "fluid's; 9–12 % of the injected fluid by the end), which is why case.benchmark "
+            "= \"kgd\" refuses it (git e95eb7e); and with h = ℓ/2 (ℓ = 2 cm, h = 1 cm, the "
+            "refinement 6 cm wide; git a7adcd6) the crack followed the K vertex on average "
+            "(l +0.05 %, w(0) −1.6 %, p(0) +0.04 % over the second half, K_I 0.995 K_eff at "
+            "the end), but its tip stuck: for 8 s at l = 0.32 m (t = 100–108 s) the pressure "
+            "rose to +10.3 % and l fell 5.2 % behind until the band broke through 2 cm (ℓ) in "
+            "one step, so its largest errors, l 5.2 %, w(0) 3.7 %, p(0) 10.3 %, failed l 3 % "
+            "and p(0) 5 % (70 steps, 1062 s); smaller sticks reached l −2.8 %, p(0) +9.1 %. "
+            "Every stick began with a step in which Γ_h and l moved back by about 3 mm; "
+            "keeping the tips from moving back did not change it (by hand, git a4d4fed): the "
+            "damage itself stalls, for a reason not yet found.\n")
     out.append(
         "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
         "net pressure over the AT1 strength σ_c = sqrt(3 G_c E/(8ℓ)) is p(0)/σ_c = "
@@ -297,13 +306,14 @@ def performance_section(res) -> str:
         "and Jacobian assembly, the aperture operator and load built for each solve, and the "
         "rest (the LU factorisations and solves, and SNES); the damage minimisations and "
         "the extraction and rebuild of Γ_h are outside it; the remainder is output, "
-        "records and set-up (rank 0's clocks). These runs predate git 62c1052, which put the "
-        "demo on an 8 m × 16 m half plane (14.6k dofs): its 1-rank run there took 579 s with "
-        "another run alongside, 77 steps, 2585 Newton and 1206 staggered iterations, the "
-        "Newton solves 546 s of it (by hand from benchmarks/kgd.py's run, git a7adcd6); with "
-        "the tips' aperture at 0 in the flow (git a4d4fed) 320 s with another run alongside, "
-        "63 steps, 2411 Newton and 1054 staggered iterations, no cut-back (by hand, the same "
-        "way).\n")
+        "records and set-up (rank 0's clocks). Each run shared the machine's two cores with "
+        "another (the 1-rank run with another benchmark run, the 2-rank run with nothing "
+        "else). The 2-rank run is not faster on this 14.6k-dof mesh; its aperture operator, "
+        "rebuilt for each solve, takes longer than on one rank (not investigated). Before the "
+        "tips' aperture "
+        "was set to 0 in the flow (git a4d4fed) the demo took 579 s on one rank, 77 steps, 2585 "
+        "Newton and 1206 staggered iterations, 3 cut-backs (by hand from benchmarks/kgd.py's "
+        "run, git a7adcd6).\n")
     out.append(table(["ranks", "dofs", "wall [s]", "steps", "Newton its", "staggered its",
                       "assembly", "aperture operator", "linear solve + rest of Newton",
                       "damage", "extraction", "other"], rows) + "\n")
