@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from kgd import fluid_and_mesh
+import _common as C
 from report import figure, measured, missing, pct, table
 
 NAME = "kgd"
@@ -42,6 +43,24 @@ def late_mean_error(run: dict, key: str = "half_length",
     c = run["columns"]
     late = np.asarray(c["time"], dtype=float) >= run["compared_from_s"]
     return float(np.mean(np.asarray(c[key])[late] / np.asarray(c[reference])[late] - 1))
+
+
+def _band_stiffness() -> str:
+    """What benchmarks/band_compliance.py measured of the static band's stiffness, if it ran."""
+    band = C.read_result("band_compliance")
+    if band is None:
+        return "(benchmarks/band_compliance.py measures the static band's stiffness: not run.) "
+    d = {h: band["fits"][h] for h in ("1", "0.5")}
+    return (
+        "A static band on this half plane is stiffer than the sharp crack of its drawn length "
+        f"by D = {100 * d['1']['D']:.1f} ± {100 * d['1']['D_standard_error']:.1f} % at h = ℓ "
+        f"and {100 * d['0.5']['D']:.1f} ± {100 * d['0.5']['D_standard_error']:.1f} % at "
+        "h = ℓ/2, what remains of the difference as ℓ → 0 at fixed h/ℓ (a discretisation "
+        "error of the band; one mesh's value scatters by up to a few per cent with the mesh "
+        "away from the band; [band compliance](#fracture-compliance-of-a-static-crack-band)): "
+        f"at the K vertex l about {200 / 3 * d['1']['D']:.1f} % long at h = ℓ, "
+        f"{200 / 3 * d['0.5']['D']:.1f} % at h = ℓ/2. So the K vertex's l within 3 % needs "
+        "h ≤ ℓ/2 and, there, a tip that does not stick. ")
 
 
 def summary_rows(res) -> list[list[str]]:
@@ -223,25 +242,18 @@ def validation_section(res) -> str:
             f"{r['name']}: l {100 * late_mean_error(r):+.1f} %, w(0) "
             f"{100 * late_mean_error(r, *OPENING):+.1f} %, p(0) "
             f"{100 * late_mean_error(r, 'well_pressure_0', 'inlet_net_pressure_reference'):+.1f} "
-            "% on average against "
+            "% on average (estimate "
             f"{100 * ((1 / r['lefm']['inlet_opening_over_sharp']) ** (2 / 3) - 1):+.1f}, "
             f"{100 * (r['lefm']['inlet_opening_over_sharp'] ** (2 / 3) - 1):+.1f}, "
-            f"{100 * (r['lefm']['inlet_opening_over_sharp'] ** (1 / 3) - 1):+.1f} %"
+            f"{100 * (r['lefm']['inlet_opening_over_sharp'] ** (1 / 3) - 1):+.1f} %)"
             for r in tough)
         out.append(
             "**The toughness-dominated crack (open: l 3 %).** The K vertex's l ∝ E'^(2/3), "
             "w ∝ E'^(−2/3), p ∝ E'^(−1/3) at a given toughness, and the band at h = ℓ is "
             "stiffer than the crack it stands for: read as an E' raised by the inverse of the "
-            "w(0) / sharp column, that stiffness alone gives "
-            f"{implied_k} (the run's mean errors against that estimate). "
-            "A static band of the demo's (drawn to 0.35 m on the demo's mesh, 1 MPa, no "
-            "growth) holds 0.998, 0.983, 0.968 of a sharp crack's fluid at h = ℓ = 1 cm, 5 mm, "
-            "2.5 mm, and 1.020, 1.001 at h = ℓ/2 (ℓ = 1 cm, 5 mm; the band's overshoot past the "
-            "drawn tip adds about ℓ/l to it): beyond that overshoot the band is 3–4 % too "
-            "stiff at h = ℓ and about 2 % at h = ℓ/2, a discretisation error at fixed h/ℓ that "
-            "does not fall with ℓ (the Sneddon benchmark, h = ℓ/2, heads the same way: its "
-            "area error falls to -0.1 % at a/ℓ = 160 and still falls). (Measured by hand, "
-            "git f635ea8.) So the K vertex's l within 3 % needs a less stiff band than h = ℓ gives (h ≤ ℓ/2) and, there, a tip that does not stick. "
+            "w(0) / sharp column, that stiffness accounts for most of the runs' mean errors: "
+            f"{implied_k}. "
+            + _band_stiffness() +
             "Two runs before this table, by hand: the default leakoff.model = \"coupled\" let "
             "water leak into the 1e-20 m² matrix (λ_L = 2k/(μ b), 8300 times the 500 cP "
             "fluid's; 9–12 % of the injected fluid by the end), which is why case.benchmark "
