@@ -265,8 +265,17 @@ def validation_section(res) -> str:
             "one step, so its largest errors, l 5.2 %, w(0) 3.7 %, p(0) 10.3 %, failed l 3 % "
             "and p(0) 5 % (70 steps, 1062 s); smaller sticks reached l −2.8 %, p(0) +9.1 %. "
             "Every stick began with a step in which Γ_h and l moved back by about 3 mm; "
-            "keeping the tips from moving back did not change it (by hand, git a4d4fed): the "
-            "damage itself stalls, for a reason not yet found.\n")
+            "keeping the tips from moving back did not change it (by hand, git a4d4fed), nor "
+            "did a staggered tolerance of 1e-5 instead of 1e-4 (the same run to 4 digits: the "
+            "stalled damage is a fixed point of the iterations, not a premature stop). The "
+            "sticks belong to the mesh: the same case with h = 9.9 mm (another unstructured "
+            "mesh of the band, h/ℓ = 0.495) has none of them and meets the K vertex: l 1.8 %, "
+            "w(0) 3.2 %, p(0) 3.8 % at most, l +0.2 %, p(0) −0.1 % on average (66 steps; by "
+            "hand, git f001ddc). The band's propagation is pinned where its cells happen to "
+            "lie badly, so a single mesh's largest error at h = ℓ/2 is a matter of luck: the K "
+            "vertex needs a benchmark over several meshes, or a band fine enough (h < ℓ/2) "
+            "that it no longer sticks (h = ℓ/4, 48k dofs: its first steps took up to 177 "
+            "Newton iterations each; not run further).\n")
     out.append(
         "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
         "net pressure over the AT1 strength σ_c = sqrt(3 G_c E/(8ℓ)) is p(0)/σ_c = "
@@ -284,7 +293,19 @@ def validation_section(res) -> str:
         "suction zone is the last 5 % of l (its pressure crosses zero at ξ = 0.950), inside "
         "the band's reach, and the profile with its suction cut off at −3 to 0 MPa has a "
         "stress intensity of 1.7–2.6 K_eff. An M-vertex benchmark needs l/ℓ of about 200–500 "
-        "(a suction zone of 10–25 ℓ, p(0)/σ_c = 0.39–0.25). Carter leak-off has its own "
+        "(a suction zone of 10–25 ℓ, p(0)/σ_c = 0.39–0.25). A trial so (by hand, git "
+        "f635ea8): K_IC = 1.70 MPa m^0.5, 500 cP, Q0 = 2.7e-5 m²/s (K_m = 0.42, 0.49 at "
+        "K_eff; σ_c = 10.1 MPa), h = ℓ = 1 cm, a 64 m × 128 m half plane (67k dofs), an "
+        "initial crack of 2 m (l/ℓ = 200) holding the vertex's own pressure at that length "
+        "(its suction included, sampled at Γ_h's vertices), scaled by 0.56 so that its stress "
+        "intensity is 0.9 K_eff (unscaled it is 1.62 K_eff: the suction's singular part is "
+        "lost between the vertices), starts smoothly: over the first 9 s the well pressure "
+        "rose from 2.2 to 3.7 MPa (0.37 σ_c; the vertex's at the same fluid volume, 4.4 MPa) "
+        "and the crack crept from 2.013 to 2.035 m while its volume caught up with the "
+        "vertex's at 2 m; but at t ≈ 10.7 s the (u, p_m, p_f) Newton stopped converging "
+        "(50 iterations; the full-step Newton's residual rises and falls by an order of "
+        "magnitude before its quadratic convergence even in the steps that pass) and each "
+        "step took 1–10 min on one core: not run further. Carter leak-off has its own "
         "section below.\n")
     out.append(measured(res))
     return "\n".join(out)
