@@ -305,8 +305,24 @@ def validation_section(res) -> str:
         "vertex's at 2 m; but at t ≈ 10.7 s the (u, p_m, p_f) Newton stopped converging "
         "(50 iterations; the full-step Newton's residual rises and falls by an order of "
         "magnitude before its quadratic convergence even in the steps that pass) and each "
-        "step took 1–10 min on one core: not run further. Carter leak-off has its own "
-        "section below.\n")
+        "step took 1–10 min on one core: not run further. Where it fails (by hand, git "
+        "e435b0f, the residual split by field at each iteration): the residual sits in the "
+        "displacement rows of the band's tip, within 1 cm of it, where the vertex's suction "
+        "(−2 to −4 MPa at Γ_h's last vertices) pulls the faces together; the fracture-"
+        "pressure rows are converged to 1e-4 of them, and the largest Newton update is the "
+        "tip node's (6 µm against a median of 3e-11 m). With d fixed the displacement rows "
+        "are nonlinear only through the split, so the Newton cycles on its kink: the band's "
+        "volumetric stiffness switches between (1 + γ*) K in compression and k_res K in "
+        "tension as the tip cells' tr ε changes sign. Tried, none enough: PETSc's critical-"
+        "point (cp) line search and the trust-region Newton (newtontr) fail the same solves "
+        "as full steps (50 iterations); a critical-point step on the displacement rows alone "
+        "(the root of δ_u·R_u along the Newton step) cut the first steps' Newton iterations "
+        "from 84 and 92 to 32 and 23 but cycled (period 4) in a later solve whose "
+        "displacement rows had converged; k_res = 1e-4 instead of 1e-6 passed the failing "
+        "step (55 iterations; the next, with a failed 50-iteration solve among its staggered "
+        "ones, was not waited for), but the residual stiffness it leaves in "
+        "the band raised the well pressure by 4 % (3.85 against 3.70 MPa at t = 9.3 s), too "
+        "much for a verification. Carter leak-off has its own section below.\n")
     out.append(measured(res))
     return "\n".join(out)
 
