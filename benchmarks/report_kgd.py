@@ -272,10 +272,11 @@ def validation_section(res) -> str:
             "mesh of the band, h/ℓ = 0.495) has none of them and meets the K vertex: l 1.8 %, "
             "w(0) 3.2 %, p(0) 3.8 % at most, l +0.2 %, p(0) −0.1 % on average (66 steps; by "
             "hand, git f001ddc). The band's propagation is pinned where its cells happen to "
-            "lie badly, so a single mesh's largest error at h = ℓ/2 is a matter of luck: the K "
-            "vertex needs a benchmark over several meshes, or a band fine enough (h < ℓ/2) "
-            "that it no longer sticks (h = ℓ/4, 48k dofs: its first steps took up to 177 "
-            "Newton iterations each; not run further).\n")
+            "lie badly, so a single mesh's largest error at h = ℓ/2 is a matter of luck: "
+            "benchmarks/kgd_toughness.py runs the case on four meshes of the band and judges "
+            "each ([KGD K vertex](#fracture-kgd-k-vertex-at-h--ℓ2-on-four-meshes)); a band fine "
+            "enough that it no longer sticks (h < ℓ/2) is untried (h = ℓ/4, 48k dofs: its "
+            "first steps took up to 177 Newton iterations each; not run further).\n")
     out.append(
         "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
         "net pressure over the AT1 strength σ_c = sqrt(3 G_c E/(8ℓ)) is p(0)/σ_c = "

@@ -1,0 +1,75 @@
+"""Report section of benchmarks/kgd_toughness.py (results/kgd_toughness.json), used by
+report.py."""
+
+from __future__ import annotations
+
+from report import figure, measured, missing, pct, table
+from report_kgd import late_mean_error
+
+NAME = "kgd_toughness"
+SECTION = "[KGD K vertex](#fracture-kgd-k-vertex-at-h--ℓ2-on-four-meshes)"
+TITLE = "## Fracture: KGD K vertex at h = ℓ/2, on four meshes\n"
+QUANTITIES = [("half_length", "l"), ("inlet_opening", "w(0)"), ("inlet_net_pressure", "p(0)")]
+
+
+def _worst(res, key: str) -> tuple[float, float]:
+    """(largest error over the meshes, its tolerance) of one quantity."""
+    checks = [r["errors"][f"{key}_max_relative_error"] for r in res["runs"]]
+    return max(c["value"] for c in checks), checks[0]["tolerance"]
+
+
+def summary_rows(res) -> list[list[str]]:
+    if res is None:
+        return []
+    runs, rows = res["runs"], []
+    for key, label in QUANTITIES:
+        worst, tolerance = _worst(res, key)
+        passing = sum(r["errors"][f"{key}_max_relative_error"]["passed"] for r in runs)
+        rows.append([f"KGD K vertex, water, h = ℓ/2 (ℓ = {res['length_scale_m'] * 1e2:g} cm), "
+                     f"{label}, each of {len(runs)} meshes",
+                     f"within {tolerance:.0%} of {runs[0]['solution']} at K_eff",
+                     f"{pct(worst, 1)} at most; {passing} of {len(runs)} meshes pass",
+                     "yes" if passing == len(runs) else "**no**", SECTION])
+    return rows
+
+
+def validation_section(res) -> str:
+    out = [TITLE]
+    if res is None:
+        return "\n".join(out) + missing(NAME)
+    runs = res["runs"]
+    ell = res["length_scale_m"]
+    out.append(
+        f"**Set-up.** `{res['case']}` (one wing, E' = 56 GPa, K_IC = 1.70 MPa m^0.5, Q0 = 2e-7 "
+        f"m²/s total, 120 s) with water ({res['viscosity_Pa_s'] * 1e3:g} cP), ℓ = "
+        f"{ell * 1e2:g} cm and h = ℓ/2 within {res['band_width_over_ell']:g}ℓ of the embedded "
+        f"crack line: K_m = {runs[0]['K_m']:.1f} ({runs[0]['K_m_effective']:.1f} at K_eff). "
+        "The same case on four meshes of the band, h = "
+        + ", ".join(f"{r['mesh_size_m'] * 1e3:.1f}" for r in runs) + " mm, each judged alone. "
+        "**Reference:** the K vertex (the transition solution of the run's K_m at K_eff = "
+        "K_IC sqrt(1 + 3h/(8ℓ)), hfcoupled/analytical.py) at the same fluid volume, over the "
+        "second half. **Tolerances** (issue #4, K vertex): l 3 %, w(0) and p(0) 5 %. Why h = "
+        "ℓ/2 and why four meshes: at h = ℓ the band is 3 % stiffer than a sharp crack (see "
+        "[band compliance](#fracture-compliance-of-a-static-crack-band)), which is what keeps "
+        "the [KGD](#fracture-kgd-hydraulic-fractures-from-one-well) water runs at h = ℓ about "
+        "3 % long; at h = ℓ/2 it is 1 %, but on one unstructured mesh the band's growth may "
+        "stall for several steps where its cells lie badly.\n")
+    out.append(f"**Command.** `{res['command']}`\n")
+    rows = []
+    for r in runs:
+        e = r["max_relative_errors"]
+        rows.append([r["name"], f"{r['h_over_ell']:.3f}", str(r["dofs"]),
+                     pct(e["half_length"], 1), pct(e["inlet_opening"], 1),
+                     pct(e["inlet_net_pressure"], 1), f"{100 * late_mean_error(r):+.1f} %",
+                     f"{r['longest_stall_s']:.0f}", f"{r['lefm']['K_I_over_K_eff']:.3f}",
+                     f"{r['mass_balance_error_max']:.0e}", str(r["steps"]),
+                     f"{r['wall_s']:.0f}", "yes" if r["passed"] else "**no**"])
+    out.append(table(["mesh", "h/ℓ", "dofs", "l", "w(0)", "p(0)", "l, mean",
+                      f"longest stall [s] (l grows < {0.1 * ell * 1e3:g} mm)", "K_I / K_eff",
+                      "mass balance", "steps", "wall [s]", "passed"], rows) + "\n")
+    out.append("l, w(0), p(0): the largest relative errors over the second half; l, mean: the "
+               "signed mean over it; K_I / K_eff: the final state's stress intensity from its "
+               "own pressure on Γ_h (kgd.py's LEFM check).\n")
+    out.append(figure(NAME, "KGD K vertex at h = ℓ/2 on four meshes: l, w(0), p(0)"))
+    out.append(measured(res))
+    return "\n".join(out)
