@@ -53,7 +53,7 @@ def validation_section(res) -> str:
         "[band compliance](#fracture-compliance-of-a-static-crack-band)), which is what keeps "
         "the [KGD](#fracture-kgd-hydraulic-fractures-from-one-well) water runs at h = ℓ about "
         "3 % long; at h = ℓ/2 it is 1 %, but on one unstructured mesh the band's growth may "
-        "stall for several steps where its cells lie badly.\n")
+        "stall for several steps.\n")
     out.append(f"**Command.** `{res['command']}`\n")
     rows = []
     for r in runs:
@@ -70,6 +70,14 @@ def validation_section(res) -> str:
     out.append("l, w(0), p(0): the largest relative errors over the second half; l, mean: the "
                "signed mean over it; K_I / K_eff: the final state's stress intensity from its "
                "own pressure on Γ_h (kgd.py's LEFM check).\n")
+    out.append(
+        "What makes a mesh stall is not found. Not its cells' shape (by hand, git ab88b70, the "
+        "cells within 2 cm of the crack line at x = 0.2–0.4 m): the h = 1 cm mesh's are the "
+        "best shaped of the four (smallest angle 39.6° against 34.3–36.9°), and h = 10.0 and "
+        "10.1 mm put the line's vertices at the same x (every 1 cm; 9.8 and 9.9 mm every 9.8 "
+        "mm), so the stall at l = 0.32 m sits on a line vertex of both but only one stalls. Nor "
+        "the staggered solve stopping early: a tolerance of 1e-5 instead of 1e-4 reproduces "
+        "the h = 1 cm run to 4 digits (the stalled damage is a fixed point).\n")
     out.append(figure(NAME, "KGD K vertex at h = ℓ/2 on four meshes: l, w(0), p(0)"))
     out.append(measured(res))
     return "\n".join(out)
