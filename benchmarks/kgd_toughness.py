@@ -6,10 +6,10 @@ cm and h = ℓ/2 along the embedded crack line (refined within 3ℓ of it): K_m 
 K_eff), l/ℓ about 12–18 over the compared second half. At h = ℓ/2 the band is stiffer than a
 sharp crack by D = 0.9 % only (benchmarks/band_compliance.py; 3.2 % at h = ℓ, which is what
 keeps kgd.py's water runs at h = ℓ about 3 % long), but on one unstructured mesh its growth
-can stall for several steps where its cells lie badly (by hand: h = 1 cm did, h = 9.9 mm did
-not). So the case runs on four meshes of the band, h = 9.8, 9.9, 10.0 and 10.1 mm (h/ℓ =
-0.49–0.505: K_eff = K_IC sqrt(1 + 3h/(8ℓ)) within 0.1 % of each other), and each is judged
-alone: a mesh that stalls fails, no averaging.
+can stall for several steps (by hand: h = 1 cm did, h = 9.9 mm did not). So the case runs on
+four meshes of the band, h = 9.8, 9.9, 10.0 and 10.1 mm (h/ℓ = 0.49–0.505: K_eff = K_IC
+sqrt(1 + 3h/(8ℓ)) within 0.1 % of each other), and each is judged alone: a mesh that stalls
+fails, no averaging.
 
 Reference (hfcoupled/analytical.py, through hfcoupled/verification.py): the transition
 solution of the run's K_m at K_eff (Garagash's K vertex for K_m >= 4, the regime here), at
