@@ -311,8 +311,11 @@ def validation_section(res) -> str:
         "e435b0f, the residual split by field at each iteration): the residual sits in the "
         "displacement rows of the band's tip, within 1 cm of it, where the vertex's suction "
         "(−2 to −4 MPa at Γ_h's last vertices) pulls the faces together; the fracture-"
-        "pressure rows are converged to 1e-4 of them, and the largest Newton update is the "
-        "tip node's (6 µm against a median of 3e-11 m). With d fixed the displacement rows "
+        "pressure rows are converged to 1e-4 of them, and in the struggling solves the largest "
+        "Newton update is a tip node's (6 µm against a median of 3e-11 m). Along the failing "
+        "full step ‖R_u‖ falls from 2.1e4 to 1.9e4 at 1e-3 of it, then rises linearly to "
+        "7.6e6: cells the Newton saw in tension end in compression. With d fixed the "
+        "displacement rows "
         "are nonlinear only through the split, so the Newton cycles on its kink: the band's "
         "volumetric stiffness switches between (1 + γ*) K in compression and k_res K in "
         "tension as the tip cells' tr ε changes sign. Tried, none enough: PETSc's critical-"
@@ -324,7 +327,12 @@ def validation_section(res) -> str:
         "step (55 iterations; the next, with a failed 50-iteration solve among its staggered "
         "ones, was not waited for), but the residual stiffness it leaves in "
         "the band raised the well pressure by 4 % (3.85 against 3.70 MPa at t = 9.3 s), too "
-        "much for a verification. Carter leak-off has its own section below.\n")
+        "much for a verification. Nor did a kink 3.4 times smaller (compressive strength 1.2 "
+        "T: γ* = 0.05 instead of 2.56; the same steps, and step 12 fails alike), and a "
+        "smoothed bracket (sqrt(x² + δ²), δ = 1e-5), the hybrid formulation (isotropic "
+        "degradation of the stress, the split in the driving force only) and tip_load = "
+        "\"faces\" each failed already at the initial state. Carter leak-off has its own "
+        "section below.\n")
     out.append(measured(res))
     return "\n".join(out)
 
