@@ -200,6 +200,20 @@ def plot_run(row, run: dict, k: int, reference_label: str, run_label: str,
         ax.set_ylabel(label)
 
 
+def plot_runs(name: str, runs: list[dict], reference_label, time_label: str,
+              title: str) -> None:
+    """docs/figures/<name>.png: l, w(0), p(0) of each run (one colour each) on one row of
+    three axes against the first run's reference; ``reference_label(run)`` names it."""
+    plt = C.pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    for k, r in enumerate(runs):
+        plot_run(axes, r, k, reference_label(r), r["name"], time_label)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    C.save_figure(fig, f"{name}.png")
+
+
 def plot(res: dict) -> None:
     """One row per fluid: l, w(0), p(0) of each resolution against the reference."""
     if any("lefm" not in r for r in res["runs"]):  # an older kgd.py's (report_kgd.current)

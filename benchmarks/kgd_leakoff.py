@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 import _common as C
-from kgd import COLUMNS, RESOLUTIONS, digest, plot_run
+from kgd import COLUMNS, RESOLUTIONS, digest, plot_runs
 
 NAME = "kgd_leakoff"
 CASE = "demos/kgd_leakoff.toml"
@@ -57,15 +57,9 @@ def compute(jobs: int) -> dict:
 
 def plot(res: dict) -> None:
     """l, w(0), p(0) of each resolution against the references."""
-    plt = C.pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
-    for k, r in enumerate(res["runs"]):
-        plot_run(axes, r, k, f"leak-off vertex ({r['solution']}, K_eff)", r["name"],
-                 "t + T + V0/Q0 [s]")
-    axes[0].legend(fontsize=7)
-    fig.suptitle("KGD with Carter leak-off against the leak-off-dominated limit")
-    fig.tight_layout()
-    C.save_figure(fig, f"{NAME}.png")
+    plot_runs(NAME, res["runs"], lambda r: f"leak-off vertex ({r['solution']}, K_eff)",
+              "t + T + V0/Q0 [s]", "KGD with Carter leak-off against the leak-off-dominated "
+              "limit")
 
 
 def main(argv=None) -> int:

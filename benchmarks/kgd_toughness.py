@@ -28,7 +28,7 @@ import tomllib
 import numpy as np
 
 import _common as C
-from kgd import COLUMNS, digest, plot_run
+from kgd import COLUMNS, digest, plot_runs
 
 NAME = "kgd_toughness"
 CASE = "demos/kgd.toml"
@@ -79,15 +79,9 @@ def compute(jobs: int) -> dict:
 
 def plot(res: dict) -> None:
     """l, w(0), p(0) of each mesh against the K vertex."""
-    plt = C.pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
-    for k, r in enumerate(res["runs"]):
-        plot_run(axes, r, k, f"{r['solution']}, K_eff", r["name"], "t + V0/Q0 [s]")
-    axes[0].legend(fontsize=7)
-    fig.suptitle(f"KGD K vertex (water, K_m = {res['runs'][0]['K_m']:.1f}) at h = ℓ/2, "
-                 f"ℓ = {res['length_scale_m'] * 1e2:g} cm, on {len(res['runs'])} meshes")
-    fig.tight_layout()
-    C.save_figure(fig, f"{NAME}.png")
+    plot_runs(NAME, res["runs"], lambda r: f"{r['solution']}, K_eff", "t + V0/Q0 [s]",
+              f"KGD K vertex (water, K_m = {res['runs'][0]['K_m']:.1f}) at h = ℓ/2, ℓ = "
+              f"{res['length_scale_m'] * 1e2:g} cm, on {len(res['runs'])} meshes")
 
 
 def main(argv=None) -> int:
