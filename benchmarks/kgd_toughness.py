@@ -16,7 +16,7 @@ solution of the run's K_m at K_eff (Garagash's K vertex for K_m >= 4, the regime
 the same fluid volume, over the second half of the run. Tolerances from issue #4 (K vertex):
 l within 3 %, w(0) and p(0) within 5 %.
 
-    .venv/bin/python benchmarks/kgd_toughness.py --jobs 2   # ~1 h on 2 cores
+    .venv/bin/python benchmarks/kgd_toughness.py --jobs 2   # ~40 min on 2 cores (2203 s measured)
 """
 
 from __future__ import annotations

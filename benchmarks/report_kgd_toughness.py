@@ -4,12 +4,11 @@ report.py."""
 from __future__ import annotations
 
 from report import figure, measured, missing, pct, table
-from report_kgd import late_mean_error
+from report_kgd import QUANTITIES, late_mean_error
 
 NAME = "kgd_toughness"
 SECTION = "[KGD K vertex](#fracture-kgd-k-vertex-at-h--ℓ2-on-four-meshes)"
 TITLE = "## Fracture: KGD K vertex at h = ℓ/2, on four meshes\n"
-QUANTITIES = [("half_length", "l"), ("inlet_opening", "w(0)"), ("inlet_net_pressure", "p(0)")]
 
 
 def _worst(res, key: str) -> tuple[float, float]:
