@@ -331,8 +331,26 @@ def validation_section(res) -> str:
         "T: γ* = 0.05 instead of 2.56; the same steps, and step 12 fails alike), and a "
         "smoothed bracket (sqrt(x² + δ²), δ = 1e-5), the hybrid formulation (isotropic "
         "degradation of the stress, the split in the driving force only) and tip_load = "
-        "\"faces\" each failed already at the initial state. Carter leak-off has its own "
-        "section below.\n")
+        "\"faces\" each failed already at the initial state. "
+        "Two ways around the kink rather than through it (by hand, git 5cf0460 with the "
+        "damage solve's tolerance fixed, below; not committed): no split at all (ψ⁺ = ψ: the "
+        "broken band has no stiffness left in compression either, like LEFM's crack) runs "
+        "steps 1–7 with 12–48 Newton iterations per step (27–136 with the split; well "
+        "pressure 3.68 against 3.58 MPa at t = 4.7 s), but at step 8 its staggered iterations do not "
+        "converge (max |Δd| 0.45 after 200); and the hybrid formulation with its driving "
+        "force ψ⁺ clipped at 0 (the star-convex ψ⁺ is negative under volumetric compression, "
+        "which makes d's energy concave: that was the earlier damage-solve failure, residual "
+        "6.0) gets through the damage solves, but its staggered iterations cycle at the "
+        "initial state (period 2: d 0.95 ↔ 0.99 at a few dofs on the band's flanks, 1.3 cm "
+        "off its line at x = 0.55 and 0.60 m; relaxation 0.5 damps but does not end it). No "
+        "split is also worse for the K vertex: the water case of benchmarks/kgd_toughness.py "
+        "at h = 1 cm without it stalls at l = 0.22 m for 20 s and misses l by 11 %, w(0) by "
+        "14 %, p(0) by 24 %. These trials found a defect, now fixed: the damage solve's "
+        "absolute tolerance was a fixed 1e-10 J/m, below the rounding floor of its residual "
+        "on meshes with large far-field cells (4e-10 J/m on this one's 6.4 m cells, 1.2e-6 "
+        "J/m on 1 km cells), so a nearly converged damage solve ran to its 50-iteration "
+        "limit; it is now 1e-13 of the norm of the residual's scale (hfcoupled/damage.py, "
+        "tests/test_damage.py). Carter leak-off has its own section below.\n")
     out.append(measured(res))
     return "\n".join(out)
 

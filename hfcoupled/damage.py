@@ -189,7 +189,8 @@ class DamageField:
         if load_energy is not None:
             energy = energy + load_energy * ufl.dx
         residual = ufl.derivative(energy, d, test)
-        options = {"snes_type": "vinewtonrsls", "snes_rtol": 1e-9, "snes_atol": 1e-10,
+        options = {"snes_type": "vinewtonrsls", "snes_rtol": 1e-9,
+                   "snes_atol": 1e-13 * self._residual_scale(model),
                    "snes_stol": 0.0, "snes_max_it": 50}
         if linear_solver == "lu":
             options.update({"ksp_type": "preonly", "pc_type": "lu",
@@ -203,6 +204,23 @@ class DamageField:
             (model.local_dissipation(d) / model.length_scale
              + model.length_scale * ufl.inner(ufl.grad(d), ufl.grad(d)))
             / model.normalisation * ufl.dx)
+
+    def _residual_scale(self, model: DamageModel) -> float:
+        """‖(G_c / (c_w ℓ), φ_i)‖ (J/m): the size of the residual's entries.
+
+        Its rounding floor is ~5e-16 of this norm (measured: 1.2e-6 J/m on 1 km cells, 4e-10
+        on a KGD mesh with a 6.4 m far field), so the absolute tolerance is 1e-13 of it rather
+        than a fixed number: a fixed 1e-10 J/m lay below that floor on such meshes, whose
+        damage solves then ran to their iteration limit.
+        """
+        test = ufl.TestFunction(self.space)
+        vector = fem_petsc.assemble_vector(fem.form(
+            model.energy_release_rate / (model.normalisation * model.length_scale) * test
+            * ufl.dx))
+        vector.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        norm = vector.norm()
+        vector.destroy()
+        return norm
 
     def solve(self) -> int:
         """One bound-constrained minimisation; returns SNES iterations."""

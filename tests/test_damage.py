@@ -90,6 +90,23 @@ def test_plain_amor_split_damages_in_compression():
     assert result.summary["damage"]["damage_max"] > 0.5
 
 
+def test_damage_solve_converges_on_kilometre_cells():
+    """A uniform ψ⁺ on 1 km cells: the AT1 solution is d = 1 − G_c/(c_w ℓ 2ψ⁺) everywhere.
+    The residual's rounding floor there (~1e-6 J/m) lies above any fixed small absolute
+    tolerance; the solve must converge all the same, and again from its own solution."""
+    from dolfinx import fem, mesh
+
+    domain = mesh.create_rectangle(MPI.COMM_WORLD, [[0.0, 0.0], [20e3, 10e3]], [20, 10])
+    field = damage.DamageField(domain)
+    model = damage.DamageModel("AT1", GC, 0.5)
+    psi = 1e3  # J/m³
+    field.setup(model, fem.Constant(domain, psi))
+    assert field.solve() >= 1
+    expected = 1 - GC / (model.normalisation * 0.5 * 2 * psi)
+    assert np.allclose(field.d.x.array, expected, rtol=1e-10)
+    assert field.solve() <= 1  # already converged
+
+
 @pytest.mark.serial
 @pytest.mark.parametrize("nu", [0.0, 0.2, 0.3])
 def test_compression_factor_sets_the_uniaxial_compressive_strength(nu):
