@@ -350,7 +350,18 @@ def validation_section(res) -> str:
         "on meshes with large far-field cells (4e-10 J/m on this one's 6.4 m cells, 1.2e-6 "
         "J/m on 1 km cells), so a nearly converged damage solve ran to its 50-iteration "
         "limit; it is now 1e-13 of the norm of the residual's scale (hfcoupled/damage.py, "
-        "tests/test_damage.py). Carter leak-off has its own section below.\n")
+        "tests/test_damage.py). "
+        "A way through the kink that keeps the split: solver.split_active_set (by hand) "
+        "freezes each cell's tension/compression state within a Newton solve, so that the "
+        "stress is linear in u for a fixed d, updates the states from the solution and solves "
+        "again until none switches (a cell that switches 3 times within a solve is held in "
+        "tension, open). On the trial it reproduces steps 0–11 (well pressure 3.701 against "
+        "3.696 MPa at t = 9.3 s, 0.15 % higher: the cell or two held open; 14–157 Newton "
+        "iterations per step), and at step 12 its Newton solves converge, but then the damage "
+        "solve fails (bound-constrained Newton, 50 iterations, residual 22): the band's cells "
+        "the suction compresses have ψ⁺ = −γ* K/2 tr² ε + G |dev ε|² < 0 (γ* = 2.56 here), "
+        "which makes the energy in d concave there — not yet confirmed. "
+        "Carter leak-off has its own section below.\n")
     out.append(measured(res))
     return "\n".join(out)
 

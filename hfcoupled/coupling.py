@@ -357,6 +357,7 @@ def _add(report: StepReport, more: StepReport) -> None:
     report.linear_iterations += more.linear_iterations
     report.solves += more.solves
     report.newton_iterations += more.newton_iterations
+    report.frozen_cells = max(report.frozen_cells, more.frozen_cells)
 
 
 class HydraulicFracture(Poroelasticity):

@@ -52,6 +52,10 @@ from .meshing import SIDE_TAGS, Domain
 
 #: secant iterations of the critical-point line search (Poroelasticity._line_search)
 CRITICAL_POINT_ITERATIONS = 6
+#: solver.split_active_set: a cell whose tension/compression state switched this many times
+#: within one solve stays in tension (taken as open); at most SPLIT_SOLVES Newton solves
+SPLIT_SWITCHES = 3
+SPLIT_SOLVES = 40
 
 
 @dataclass(frozen=True)
@@ -108,6 +112,7 @@ class StepReport:
     staggered_iterations: int = 0  # (u, p_m) ↔ d iterations (0: no damage)
     damage_iterations: int = 0     # damage SNES iterations, summed
     stopped: bool = False          # the staggered loop ended early (damage.stop_crack_length)
+    frozen_cells: int = 0          # cells held in tension by solver.split_active_set
 
 
 class Poroelasticity:
@@ -123,7 +128,8 @@ class Poroelasticity:
                  options_prefix: str = "biot_", insitu_stress=((0.0, 0.0), (0.0, 0.0)),
                  damage_model=None, damage=None, newton_rtol: float = 1e-9,
                  newton_max_iterations: int = 25, crack_pressure: float = 0.0,
-                 crack_pressure_rate: float = 0.0, young_modulus_multiplier=None):
+                 crack_pressure_rate: float = 0.0, young_modulus_multiplier=None,
+                 split_active_set: bool = False):
         self.domain, self.rock, self.sides = domain, rock, sides
         # E(x) = rock.young_modulus × λ_E(x): a DG0 fem.Function, or 1 (uniform rock)
         self.young_modulus_multiplier = young_modulus_multiplier
@@ -132,6 +138,16 @@ class Poroelasticity:
         # damage the problem is linear and σ_0, in equilibrium by itself, drops out.
         self.insitu_stress = np.asarray(insitu_stress, dtype=float)
         self.damage_model, self.damage = damage_model, damage
+        # the split's tension (1) / compression (0) state per cell, frozen within a Newton
+        # solve (solver.split_active_set; P1 strains are constant on a cell)
+        self.tension = None
+        if split_active_set and damage_model is not None:
+            if damage_model.split != "volumetric_deviatoric":
+                raise ValueError("solver.split_active_set needs damage.split = "
+                                 f"'volumetric_deviatoric', not {damage_model.split!r}")
+            self.tension = fem.Function(fem.functionspace(domain.mesh, ("DG", 0)),
+                                        name="tension")
+            self.tension.x.array[:] = 1.0
         self.linear = damage_model is None
         self.newton_rtol, self.newton_max_iterations = newton_rtol, newton_max_iterations
         self.initial_pore_pressure = initial_pore_pressure
@@ -216,11 +232,69 @@ class Poroelasticity:
 
         m, r = self.damage_model, self.rock
         eps = ufl.variable(self.total_strain(u))
-        positive, negative = strain_energy_split(eps, self.young_modulus, r.poisson_ratio,
-                                                 m.split, m.compression_factor)
+        if self.tension is not None:
+            positive, negative = self._frozen_split_energy(eps)
+        else:
+            positive, negative = strain_energy_split(eps, self.young_modulus, r.poisson_ratio,
+                                                     m.split, m.compression_factor)
         stress = ufl.diff(m.degradation(self.damage) * positive + negative, eps)
         s0 = self.insitu_stress + r.biot_coefficient * self.initial_pore_pressure * np.eye(2)
         return stress - ufl.as_matrix(s0.tolist())
+
+    def _frozen_split_energy(self, eps):
+        """(ψ⁺, ψ⁻) of the volumetric-deviatoric split (J/m³) with ⟨tr ε⟩₊² = χ tr² ε and
+        ⟨tr ε⟩₋² = (1 − χ) tr² ε for the cell state χ = :attr:`tension`: the split's energy
+        while χ = H(tr ε), quadratic in ε for a fixed χ. Damage is driven by this ψ⁺ too, so
+        that a cell held in tension while compressed has ψ⁺ >= 0 (the split's own ψ⁺ there,
+        −γ* K/2 tr² + G |dev ε|², is negative and makes d's energy concave)."""
+        m, nu = self.damage_model, self.rock.poisson_ratio
+        bulk = self.young_modulus / (3 * (1 - 2 * nu))
+        shear = self.young_modulus / (2 * (1 + nu))
+        chi, gamma = self.tension, m.compression_factor
+        tr = ufl.tr(eps)
+        deviatoric = shear * (ufl.inner(eps, eps) - tr**2 / 3)
+        return (bulk / 2 * (chi - gamma * (1 - chi)) * tr**2 + deviatoric,
+                (1 + gamma) * bulk / 2 * (1 - chi) * tr**2)
+
+    def update_tension(self, switches: np.ndarray) -> int:
+        """Set χ = 1 where tr(ε_0 + ε(u)) >= 0, else 0, except on cells that have switched
+        :data:`SPLIT_SWITCHES` times (``switches``, counted per solve), which stay in tension.
+        Returns the number of cells (global) that switched."""
+        if not hasattr(self, "_trace_expression"):
+            u, _ = ufl.split(self.state)
+            space = self.tension.function_space
+            self._trace_expression = fem.Expression(ufl.tr(self.total_strain(u)),
+                                                    space.element.interpolation_points)
+            self._trace = fem.Function(space)
+        self._trace.interpolate(self._trace_expression)
+        state = np.where(self._trace.x.array >= 0.0, 1.0, 0.0)
+        state[switches >= SPLIT_SWITCHES] = 1.0
+        switched = state != self.tension.x.array
+        switches[switched] += 1
+        self.tension.x.array[:] = state
+        owned = self.tension.function_space.dofmap.index_map.size_local
+        return self.comm.allreduce(int(switched[:owned].sum()), op=MPI.SUM)
+
+    def _solve(self, drained: bool) -> StepReport:
+        """A Newton solve; with :attr:`tension` (solver.split_active_set), Newton solves with
+        the split's cell states frozen, each state then updated from the solution, until no
+        cell switches (at most :data:`SPLIT_SOLVES` solves)."""
+        if self.tension is None:
+            return self._newton(drained)
+        report = StepReport(0, 0, 0)
+        switches = np.zeros_like(self.tension.x.array)
+        for _ in range(SPLIT_SOLVES):
+            more = self._newton(drained)
+            report.linear_iterations += more.linear_iterations
+            report.solves += more.solves
+            report.newton_iterations += more.newton_iterations
+            if self.update_tension(switches) == 0:
+                owned = self.tension.function_space.dofmap.index_map.size_local
+                report.frozen_cells = self.comm.allreduce(
+                    int((switches[:owned] >= SPLIT_SWITCHES).sum()), op=MPI.SUM)
+                return report
+        raise RuntimeError(f"the split's tension/compression cell states did not settle in "
+                           f"{SPLIT_SOLVES} Newton solves")
 
     def driving_energy(self):
         """ψ⁺ at the total strain (J/m³): the energy damage releases."""
@@ -228,6 +302,8 @@ class Poroelasticity:
 
         m, r = self.damage_model, self.rock
         u, _ = ufl.split(self.state)
+        if self.tension is not None:
+            return self._frozen_split_energy(self.total_strain(u))[0]
         positive, _ = strain_energy_split(self.total_strain(u), self.young_modulus,
                                           r.poisson_ratio, m.split, m.compression_factor)
         return positive
@@ -667,7 +743,7 @@ class Poroelasticity:
         self.load_factor.value = 1.0
         self.time = 0.0
         self._set_time_dependent_loads()
-        report = self._newton(drained=False)
+        report = self._solve(drained=False)
         self._steps_taken = 0
         self._previous_dt = None
         return report
@@ -685,7 +761,7 @@ class Poroelasticity:
     def step(self, dt: float) -> StepReport:
         """Advance by Δt (s)."""
         self._begin_step(dt)
-        report = self._newton(drained=True)
+        report = self._solve(drained=True)
         self._previous_dt = dt
         self._steps_taken += 1
         return report
@@ -720,7 +796,7 @@ class Poroelasticity:
 
     def resolve(self) -> StepReport:
         """Solve the current step again (same Δt and history), after the damage changed."""
-        return self._newton(drained=self._matrix_key[1] if self._matrix_key else True)
+        return self._solve(drained=self._matrix_key[1] if self._matrix_key else True)
 
     def snapshot(self):
         """Everything :meth:`step` changes, to :meth:`restore` after a failed step."""

@@ -151,6 +151,7 @@ def _build(case: config.Case, comm: MPI.Comm):
         scheme=case["time.scheme"], linear_solver=case["solver.linear"],
         rtol=case["solver.rtol"], max_iterations=case["solver.max_iterations"],
         newton_max_iterations=case["solver.newton_max_iterations"],
+        split_active_set=case["solver.split_active_set"],
         insitu_stress=insitu_stress(case), damage_model=model,
         damage=field.d if field else None, young_modulus_multiplier=multipliers.get("E"))
     if case["fracture.flow"] != "none":
@@ -269,6 +270,8 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
     uniform_crack_pressure = problem.has_crack_pressure and not hydraulic
     if uniform_crack_pressure:
         columns.append(("crack_pressure", "Pa"))
+    if problem.tension is not None:
+        columns.append(("split_frozen_cells", "-"))
     if field is not None:
         columns += [("staggered_iterations", "-"), ("damage_iterations", "-"),
                     ("damage_max", "-"), ("crack_length", "m"), ("dissipated_energy", "J/m")]
@@ -320,6 +323,8 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
             row[f"normal_stress_{side}"] = cond.normal_stress + cond.normal_stress_rate * t
         if uniform_crack_pressure:
             row["crack_pressure"] = problem.crack_pressure_value
+        if problem.tension is not None:
+            row["split_frozen_cells"] = report.frozen_cells
         if field is not None:
             row.update(staggered_iterations=report.staggered_iterations,
                        damage_iterations=report.damage_iterations,

@@ -590,6 +590,11 @@ def test_bad_damage_parameters(patch, fragments):
     ({"rock": {"tensile_strength": 10e6, "compressive_strength": 5e6}},
      ["rock.compressive_strength = 5000000.0 Pa is not allowed",
       "> rock.tensile_strength = 10000000.0 Pa"]),
+    ({"damage": {"model": "none"}, "solver": {"split_active_set": True}},
+     ["solver.split_active_set = true is not allowed with damage.model = 'none'"]),
+    ({"damage": {"split": "spectral"}, "solver": {"split_active_set": True}},
+     ["solver.split_active_set = true is not allowed with damage.split = 'spectral'",
+      "it needs 'volumetric_deviatoric'"]),
 ])
 def test_damage_cross_checks(patch, fragments):
     message = error_of(merged(DAMAGED, patch))

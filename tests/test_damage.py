@@ -81,6 +81,22 @@ def test_uniaxial_compression_at_twice_the_strength_does_not_damage(split):
     assert result.summary["damage"]["damage_max"] < 0.01
 
 
+@pytest.mark.parametrize("rate", [1.3e-4, -1e-4])
+def test_split_active_set_reproduces_the_split(rate):
+    """solver.split_active_set (cell states frozen in each Newton solve, updated until none
+    switches) solves the same problem: the bar's force history, in tension past its peak
+    (softening, d up to 0.3) and in compression, is the plain Newton's to solver tolerance."""
+    u_c = critical_displacement()
+    end = 1.2 * u_c / abs(rate)
+    plain = bar(rate, end, end / 30)
+    frozen = bar(rate, end, end / 30, solver__split_active_set=True)
+    force = np.asarray(plain.timeseries.column("force_right"))
+    assert np.abs(force).max() > 0.9 * T * HEIGHT  # loaded up to the strength
+    assert np.allclose(frozen.timeseries.column("force_right"), force, rtol=0,
+                       atol=1e-6 * np.abs(force).max())
+    assert max(frozen.timeseries.column("split_frozen_cells")) == 0
+
+
 def test_plain_amor_split_damages_in_compression():
     """The reason for the star-convex correction: γ* = 0 breaks the bar at about 1.1 T."""
     u_c = critical_displacement()
