@@ -357,10 +357,13 @@ def validation_section(res) -> str:
         "again until none switches (a cell that switches 3 times within a solve is held in "
         "tension, open). On the trial it reproduces steps 0–11 (well pressure 3.701 against "
         "3.696 MPa at t = 9.3 s, 0.15 % higher: the cell or two held open; 14–157 Newton "
-        "iterations per step), and at step 12 its Newton solves converge, but then the damage "
-        "solve fails (bound-constrained Newton, 50 iterations, residual 22): the band's cells "
-        "the suction compresses have ψ⁺ = −γ* K/2 tr² ε + G |dev ε|² < 0 (γ* = 2.56 here), "
-        "which makes the energy in d concave there — not yet confirmed. "
+        "iterations per step), and at step 12 its Newton solves converge, but after 16 min "
+        "the damage solve fails (bound-constrained Newton, 50 iterations, residual 22). "
+        "Likely why: the band's cells the suction compresses have ψ⁺ = −γ* K/2 tr² ε + G |dev "
+        "ε|² < 0 (γ* = 2.56 here), which makes the energy in d concave there. With that ψ⁺ "
+        "clipped at 0 (not committed) the damage solves of step 12 pass, but after 40 min a "
+        "Newton solve's LU factorisation fails (MUMPS, DIVERGED_PCSETUP_FAILED, residual "
+        "4.4e6); that was not followed further. "
         "Carter leak-off has its own section below.\n")
     out.append(measured(res))
     return "\n".join(out)
