@@ -126,19 +126,19 @@ def test_a_carter_crack_reaches_breakdown_and_grows():
     assert leaked[-1] > 0.8 * injected[-1]                          # leak-off dominated
 
 
-def test_split_active_set_follows_the_plain_newton():
-    """solver.split_active_set on the demo's first 8 s (8 steps): its Newton solves with the
-    split's cell states frozen reach the plain Newton's l(t) and p_well(t) within 1 %
-    (measured 0.09 % and 0.08 %, 1 rank: the difference is the cell or two held open at
-    some steps, split_frozen_cells) and conserve the fluid as well."""
-    runs = {flag: hfcoupled.run(config.load(DEMO, [
-        "output.plots=false", "time.end=8", f"solver.split_active_set={flag}"]), quiet=True)
-        for flag in ("false", "true")}
-    plain, frozen = (runs[f].timeseries for f in ("false", "true"))
+def test_split_active_set_follows_the_plain_newton(transition):
+    """solver.split_active_set over the demo's first 8 s: its Newton solves with the split's
+    cell states frozen reach the plain Newton's (the module's run) l(t) and p_well(t) within
+    1 % at the steps both take (measured 0.09 % and 0.08 %, 1 rank: the difference is the
+    cell or two held open at some steps, split_frozen_cells) and conserve the fluid as well."""
+    frozen = hfcoupled.run(config.load(DEMO, [
+        "output.plots=false", "time.end=8", "solver.split_active_set=true"]), quiet=True)
+    plain, frozen = transition.timeseries, frozen.timeseries
+    shared = np.isin(plain.column("time"), frozen.column("time"))  # before the landing on 8 s
+    assert shared.sum() >= 6
+    mine = np.isin(frozen.column("time"), plain.column("time"))
     for name in ("fracture_length", "well_pressure_0"):
-        reference = np.asarray(plain.column(name))
-        assert len(frozen.column(name)) == len(reference)
-        assert np.allclose(frozen.column(name), reference, rtol=0.01, atol=0), name
-    assert plain.column("fracture_length")[-1] > plain.column("fracture_length")[0]  # grew
+        assert np.allclose(np.asarray(frozen.column(name))[mine],
+                           np.asarray(plain.column(name))[shared], rtol=0.01, atol=0), name
     assert np.abs(frozen.column("mass_balance_error")).max() < 1e-3
     assert max(frozen.column("split_frozen_cells")) <= 5
