@@ -275,14 +275,14 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
         change = field.max_change(previous)
         if change <= tolerance:
             if change > 0:
-                _add(report, problem.resolve())
+                report.add(problem.resolve())
             if problem.update_fracture():  # the damage ridge grew: solve again on the new Γ_h
                 updates += 1
                 if updates > FRACTURE_UPDATES:
                     raise RuntimeError(f"Γ_h was rebuilt or moved more than {FRACTURE_UPDATES} "
                                        "times within the step without the damage settling")
                 field.break_along(problem.broken_segments(), problem.core)
-                _add(report, problem.resolve())
+                report.add(problem.resolve())
                 # a new Γ_h, a new fixed-point map: fresh history, and its own restarts
                 anderson = _Anderson(field, acceleration_depth) if acceleration_depth > 0 else None
                 on_this_fracture = 0
@@ -295,7 +295,7 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
                 anderson = None
         elif relaxation < 1.0:  # a convex combination of two admissible fields: admissible
             field.d.x.array[:] = previous + relaxation * (field.d.x.array - previous)
-        _add(report, problem.resolve())
+        report.add(problem.resolve())
         if stop_crack_length > 0 or max_growth > 0:
             length = field.crack_length()
             if max_growth > 0 and length - start > max_growth:
@@ -351,13 +351,6 @@ class _Anderson:
         gamma = np.linalg.lstsq(gram, rhs, rcond=1e-10)[0]
         mixed = self.values[-1] - gamma @ dG
         self.field.d.x.array[:] = np.clip(mixed, self.field.lower.x.array, 1.0)
-
-
-def _add(report: StepReport, more: StepReport) -> None:
-    report.linear_iterations += more.linear_iterations
-    report.solves += more.solves
-    report.newton_iterations += more.newton_iterations
-    report.frozen_cells = max(report.frozen_cells, more.frozen_cells)
 
 
 class HydraulicFracture(Poroelasticity):

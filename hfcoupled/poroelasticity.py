@@ -114,6 +114,13 @@ class StepReport:
     stopped: bool = False          # the staggered loop ended early (damage.stop_crack_length)
     frozen_cells: int = 0          # cells held in tension by solver.split_active_set
 
+    def add(self, more: "StepReport") -> None:
+        """Count another solve's iterations into this report."""
+        self.linear_iterations += more.linear_iterations
+        self.solves += more.solves
+        self.newton_iterations += more.newton_iterations
+        self.frozen_cells = max(self.frozen_cells, more.frozen_cells)
+
 
 class Poroelasticity:
     """The Biot problem on a :class:`~hfcoupled.meshing.Domain`.
@@ -284,10 +291,7 @@ class Poroelasticity:
         report = StepReport(0, 0, 0)
         switches = np.zeros_like(self.tension.x.array)
         for _ in range(SPLIT_SOLVES):
-            more = self._newton(drained)
-            report.linear_iterations += more.linear_iterations
-            report.solves += more.solves
-            report.newton_iterations += more.newton_iterations
+            report.add(self._newton(drained))
             if self.update_tension(switches) == 0:
                 owned = self.tension.function_space.dofmap.index_map.size_local
                 report.frozen_cells = self.comm.allreduce(
