@@ -40,6 +40,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                      help="override a case key (TOML value), e.g. --set time.dt=10")
     run.add_argument("--overwrite", action="store_true", help="replace an existing output dir")
+    run.add_argument("--restart", action="store_true",
+                     help="continue the run in the output directory from its checkpoint (an "
+                     "unfinished run's, or a finished one's to a later time.end)")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
     check = commands.add_parser("check", help="validate a case and print it resolved")
     check.add_argument("case", type=Path)
@@ -69,8 +72,12 @@ def main(argv: list[str] | None = None) -> int:
         from .simulation import SimulationError, run
 
         output = args.output or Path("out") / args.case.stem
+        if args.restart and args.overwrite:
+            raise config.CaseError("--restart continues the output directory's run: it cannot "
+                                   "be combined with --overwrite")
         try:
-            result = run(case, output_dir=output, overwrite=args.overwrite, quiet=args.quiet)
+            result = run(case, output_dir=output, overwrite=args.overwrite, quiet=args.quiet,
+                         restart=args.restart)
         except SimulationError as error:
             if rank0:
                 print(f"hfcoupled: simulation failed: {error}", file=sys.stderr)

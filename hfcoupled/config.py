@@ -461,6 +461,10 @@ def _keys() -> list[Key]:
           "Line profiles written to profiles/NAME.csv at output times: name (string), start "
           "and end ([x, y] in m), points (integer >= 2, default 101)."),
         K("output.plots", bool, True, "-", "true | false", "Write PNG plots."),
+        K("output.checkpoint_every", int, 10, "-", ">= 0",
+          "Write checkpoint.pkl (the whole state, to continue with `hfcoupled run --restart`) "
+          "every N steps, besides at every field output (0: only there).",
+          lambda v: v >= 0),
     ]
     for side in SIDES:
         keys += [
@@ -1143,6 +1147,25 @@ def _griffith_checks(c: Case) -> list[str]:
                       "or a crack pressure (damage.crack_pressure_rate > 0, crack_pressure >= "
                       "0), not both")
     return errors
+
+
+#: the keys a restart (``hfcoupled run --restart``) may change: what is written and when, how
+#: the steps are chosen and solved, when to stop; the model and its state must stay the same
+RESTART_MUTABLE = ("case.name", "time.end", "time.dt_growth", "time.dt_min", "time.dt_max",
+                   "output.times", "output.fields_every", "output.plots",
+                   "output.checkpoint_every", "solver.linear", "solver.fracture_linear",
+                   "solver.rtol", "solver.max_iterations", "solver.newton_max_iterations",
+                   "damage.tolerance", "damage.max_iterations", "damage.acceleration_depth",
+                   "damage.relaxation", "damage.linear_solver", "damage.max_crack_growth",
+                   "damage.stop_crack_length")
+
+
+def restart_changes(written: Case, now: Case) -> list[str]:
+    """The keys other than :data:`RESTART_MUTABLE` whose values differ between the case a
+    checkpoint was written with and the one restarting from it, as ``key: old -> new``."""
+    return [f"{name}: {written.values.get(name)!r} -> {value!r}"
+            for name, value in now.values.items()
+            if name not in RESTART_MUTABLE and written.values.get(name) != value]
 
 
 def load(path: str | Path, overrides: list[str] | None = None) -> Case:

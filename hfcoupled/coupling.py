@@ -1195,6 +1195,65 @@ class HydraulicFracture(Poroelasticity):
         flow.arrival[:] = arrival
         self._update_face_pressure()
 
+    def checkpoint_state(self) -> dict:
+        """Collective: the rock's state (:meth:`Poroelasticity.checkpoint_state`), Γ_h (its
+        graph, where its vertices are, and p_f, V^n, the BDF2 increments and the arrival
+        times per graph vertex), the volumes booked so far (m²) and the leak of the last
+        step into the matrix (coupled leak-off)."""
+        out = super().checkpoint_state()
+        gamma, flow = self.gamma, self.flow
+        n = gamma.num_owned
+        out["fracture"] = {
+            "network": fracture.stored_network(gamma.network),
+            "positions": gamma.positions.copy(),
+            **{name: fracture.values_by_vertex(gamma, values) for name, values in (
+                ("pressure", flow.pressure.x.array), ("previous_pressure",
+                                                      flow.previous_pressure.x.array),
+                ("previous_volume", flow.previous_volume[:n]),
+                ("previous_increment", flow.previous_increment[:n]),
+                ("arrival", flow.arrival))}}
+        out.update(injected_volume=self.injected_volume, leaked_volume=self.leaked_volume,
+                   initial_volume=self.initial_volume, rebuilds=self.rebuilds)
+        if self.leakoff.into_matrix:
+            leak = np.zeros(len(self.state.x.array))
+            leak[: self._num_owned] = self._previous_leak
+            out["previous_leak"] = self._gather_state(leak)
+        return out
+
+    def restore_checkpoint(self, stored: dict) -> None:
+        """Set the state of :meth:`checkpoint_state`; Γ_h is rebuilt on the damage, which
+        must be restored first."""
+        super().restore_checkpoint(stored)
+        saved = stored["fracture"]
+        network = fracture.restored_network(saved["network"], self.damage.function_space)
+        gamma = fracture.LubricationMesh(network, self.damage.function_space, self.reach,
+                                         self.shares, saved["positions"],
+                                         caps=self.tip_load == "caps")
+        self.gamma = gamma
+        self.flow = flow = ReynoldsFlow(gamma, self.fluid, self.leakoff, self.min_aperture,
+                                        self.pressure_stabilization)
+        self._smoothed, self._fronts = None, []
+        self._build_operators()
+        n = gamma.num_owned
+        for name, target in (("pressure", flow.pressure.x.array),
+                             ("previous_pressure", flow.previous_pressure.x.array),
+                             ("arrival", flow.arrival)):
+            target[:] = fracture.values_at_dofs(gamma, saved[name], f"fracture {name}")
+        for name, target in (("previous_volume", flow.previous_volume),
+                             ("previous_increment", flow.previous_increment)):
+            target[:] = 0.0
+            target[:n] = fracture.values_at_dofs(gamma, saved[name], f"fracture {name}")[:n]
+        self.injected_volume, self.leaked_volume = (stored["injected_volume"],
+                                                    stored["leaked_volume"])
+        self.initial_volume, self.rebuilds = stored["initial_volume"], stored["rebuilds"]
+        if self.leakoff.into_matrix:
+            self._previous_leak = self._scattered_state(stored["previous_leak"],
+                                                        "previous leak")[: self._num_owned]
+        self._within_step = False
+        self._update_aperture()
+        self._update_face_pressure()
+        self._create_snes()
+
     # ----------------------------------------------------------- diagnostics
     def fracture_volume(self) -> float:
         """Σ L_i w_i (m², per unit thickness): the fluid in Γ_h."""

@@ -42,6 +42,7 @@ from petsc4py import PETSc
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 
+from . import checkpoint
 from .natural_fractures import distance_to_segments
 
 MODELS = ("AT1", "AT2")
@@ -277,6 +278,15 @@ class DamageField:
         self.lower.x.array[:] = self.d.x.array
         self.lower.x.petsc_vec.stateIncrease()  # numpy wrote behind PETSc's back
         self.committed[:] = self.d.x.array
+
+    def checkpoint_state(self) -> dict:
+        """Collective: the accepted damage by node, gathered on rank 0 (for a restart)."""
+        return {"d": checkpoint.gather_nodal(self.space, self.d.x.array)}
+
+    def restore_checkpoint(self, stored: dict) -> None:
+        """Set the damage of :meth:`checkpoint_state` and accept it (the lower bound)."""
+        self.d.x.array[:] = checkpoint.scatter_nodal(self.space, stored["d"], "damage")
+        self.commit()
 
     def reset(self) -> None:
         """Back to the last committed damage (after a failed step)."""

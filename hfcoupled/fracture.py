@@ -792,6 +792,57 @@ class LubricationMesh:
         return pts, vals
 
 
+def stored_network(network: Network) -> dict:
+    """The graph without its dof numbers, which depend on the partition: vertex coordinates
+    (m), edges and sources (for :mod:`hfcoupled.checkpoint`)."""
+    return {"points": network.points.copy(), "edges": network.edges.copy(),
+            "sources": network.sources.copy()}
+
+
+def restored_network(stored: dict, damage_space: fem.FunctionSpace) -> Network:
+    """The graph of :func:`stored_network` on this partition: each vertex named by the global
+    number of the damage dof at its coordinates."""
+    from .checkpoint import match_points
+
+    imap = damage_space.dofmap.index_map
+    comm = damage_space.mesh.comm
+    owned = imap.size_local
+    points = np.asarray(stored["points"], dtype=float).reshape(-1, 2)
+    coordinates = damage_space.tabulate_dof_coordinates()[:, :2]
+    # a vertex is on some rank: match against all of them, keep the owned matches
+    everyone = np.concatenate(comm.allgather(coordinates[:owned])).reshape(-1, 2)
+    global_numbers = np.concatenate(comm.allgather(
+        imap.local_to_global(np.arange(owned, dtype=np.int32)).astype(np.int64)))
+    index = match_points(everyone, points, comm, "fracture network vertices")
+    return Network(global_numbers[index], points, np.asarray(stored["edges"], dtype=np.int64),
+                   np.asarray(stored["sources"], dtype=np.int64))
+
+
+def values_by_vertex(mesh: LubricationMesh, values: np.ndarray) -> np.ndarray:
+    """A field on Γ_h's dofs (owned first) as one value per network vertex, on every rank
+    (NaN at a vertex without a Γ_h dof)."""
+    ids, vals, _ = _gathered_owned(mesh, values)
+    out = np.full(len(mesh.network.vertices), np.nan)
+    out[_network_index(mesh.network, ids)] = vals
+    return out
+
+
+def values_at_dofs(mesh: LubricationMesh, by_vertex: np.ndarray, name: str) -> np.ndarray:
+    """The local array (owned and ghost dofs) of :func:`values_by_vertex`'s ``by_vertex``."""
+    out = np.asarray(by_vertex)[_network_index(mesh.network, mesh.parent_ids)]
+    if np.isnan(out).any():
+        from .checkpoint import CheckpointError
+
+        raise CheckpointError(f"checkpoint field {name!r}: a vertex of Γ_h has no value")
+    return out
+
+
+def _network_index(network: Network, parent_ids: np.ndarray) -> np.ndarray:
+    """Index into ``network.vertices`` of each global damage-dof number in ``parent_ids``."""
+    order = np.argsort(network.vertices)
+    return order[np.searchsorted(network.vertices[order], parent_ids)]
+
+
 def _gathered_owned(mesh: LubricationMesh, values: np.ndarray):
     """(parent ids, values, points) of the owned dofs of ``mesh``, of every rank, on every
     rank."""

@@ -12,7 +12,9 @@ Layout of NAME::
     timeseries.csv       one row per time step; SI units in the header
     summary.json         final metrics, and errors against analytical solutions for benchmarks
     fields/*.bp          VTX (ADIOS2) files for ParaView: u (P2), p_m (P1), d (P1);
-                         properties.bp: heterogeneous properties and ℓ (DG0, t = 0)
+                         properties.bp: heterogeneous properties and ℓ (DG0, t = 0);
+                         after the k-th restart NAME.restartK.bp, from its restart time on
+    checkpoint.pkl       the state at the last checkpoint (hfcoupled.checkpoint)
     profiles/NAME.csv    line profiles: time,x,y,<fields>
     fracture/NNNN.json   fluid-driven fractures, at every field output: Γ_h (vertices in m,
                          edges, parent facets), fracture pressure (Pa) and aperture (m);
@@ -69,13 +71,27 @@ def atomic_write_vtu(path: Path, mesh) -> None:
 class OutputDirectory:
     """Staged output directory shared by all ranks; rank 0 does the file-system work."""
 
-    def __init__(self, path: str | Path, comm: MPI.Comm, overwrite: bool = False):
-        # Rank 0's path wins, so that all ranks write the same collective files.
-        self.final = Path(comm.bcast(str(Path(path).resolve()), root=0))
-        self.staging = self.final.with_name(f".{self.final.name}.partial")
+    def __init__(self, path: str | Path, comm: MPI.Comm, overwrite: bool = False,
+                 resume: bool = False):
+        """With ``resume`` the staging directory holding a checkpoint is kept (an unfinished
+        run's), or else made a copy of the finished NAME with its checkpoint, to carry on
+        writing into (:meth:`resume_from`)."""
+        self.final, self.staging = self._paths(path, comm)
         self.comm = comm
         error = None
-        if comm.rank == 0:
+        if comm.rank == 0 and resume:
+            try:
+                source = self.resume_from(path, comm=None)
+                if source.parent != self.staging:
+                    if self.staging.exists():
+                        shutil.rmtree(self.staging)
+                    shutil.copytree(self.final, self.staging)
+                (self.staging / "error.txt").unlink(missing_ok=True)
+            except OutputError as err:
+                error = str(err)
+            except OSError as err:
+                error = f"cannot prepare {self.staging} for the restart: {err}"
+        elif comm.rank == 0:
             if self.final.exists() and not overwrite:
                 error = (f"output directory {self.final} exists: choose another with -o, or "
                          "pass --overwrite to replace it")
@@ -91,6 +107,26 @@ class OutputDirectory:
         error = comm.bcast(error, root=0)
         if error:
             raise OutputError(error)
+
+    @staticmethod
+    def _paths(path: str | Path, comm: MPI.Comm | None) -> tuple[Path, Path]:
+        # Rank 0's path wins, so that all ranks write the same collective files.
+        resolved = str(Path(path).resolve())
+        final = Path(comm.bcast(resolved, root=0) if comm is not None else resolved)
+        return final, final.with_name(f".{final.name}.partial")
+
+    @classmethod
+    def resume_from(cls, path: str | Path, comm: MPI.Comm | None) -> Path:
+        """The checkpoint a restart into ``path`` continues from: the unfinished run's (in
+        the staging directory) if there is one, else the finished run's in NAME."""
+        from .checkpoint import FILE_NAME
+
+        final, staging = cls._paths(path, comm)
+        for candidate in (staging / FILE_NAME, final / FILE_NAME):
+            if candidate.is_file():
+                return candidate
+        raise OutputError(f"nothing to restart from: no {FILE_NAME} in {staging} (an "
+                          f"unfinished run) or in {final} (a finished one)")
 
     def path(self, relative: str) -> Path:
         """Absolute path of a file inside the staging directory (parents created)."""

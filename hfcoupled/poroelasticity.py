@@ -47,6 +47,7 @@ from petsc4py import PETSc
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 
+from . import checkpoint
 from .meshing import SIDE_TAGS, Domain
 
 
@@ -813,6 +814,51 @@ class Poroelasticity:
         for f, values in zip((self.state, *self._history), arrays):
             f.x.array[:] = values
         self.plate_value.value = plate
+
+    def checkpoint_state(self) -> dict:
+        """Collective: the accepted state for a restart (:mod:`hfcoupled.checkpoint`; fields
+        gathered on rank 0): (u, p_m) now and at the two previous steps, the time (s), the
+        last Δt (s), the steps taken, the plate's displacement (m) and the split's cell
+        states (solver.split_active_set)."""
+        out = {"time": self.time, "previous_dt": self._previous_dt,
+               "steps_taken": self._steps_taken, "plate": float(self.plate_value.value)}
+        for name, function in zip(("state", "history_1", "history_2"),
+                                  (self.state, *self._history)):
+            out[name] = self._gather_state(function.x.array)
+        if self.tension is not None:
+            out["tension"] = checkpoint.gather_nodal(self.tension.function_space,
+                                                     self.tension.x.array)
+        return out
+
+    def restore_checkpoint(self, stored: dict) -> None:
+        """Set the state written by :meth:`checkpoint_state` (from any number of ranks)."""
+        for name, function in zip(("state", "history_1", "history_2"),
+                                  (self.state, *self._history)):
+            function.x.array[:] = self._scattered_state(stored[name], name)
+        self.time, self._previous_dt = stored["time"], stored["previous_dt"]
+        self._steps_taken = stored["steps_taken"]
+        self.plate_value.value = stored["plate"]
+        self.load_factor.value = 1.0
+        self._set_time_dependent_loads()
+        if self.tension is not None:
+            if "tension" not in stored:
+                raise checkpoint.CheckpointError(
+                    "the checkpoint has no split cell states: it was written without "
+                    "solver.split_active_set")
+            self.tension.x.array[:] = checkpoint.scatter_nodal(
+                self.tension.function_space, stored["tension"], "tension")
+
+    def _gather_state(self, values: np.ndarray) -> dict:
+        """A state-space array as (u, p_m) by node (:func:`checkpoint.gather_nodal`)."""
+        return {"u": checkpoint.gather_nodal(self.V, values[self._u_dofs]),
+                "p": checkpoint.gather_nodal(self.Q, values[self._p_dofs])}
+
+    def _scattered_state(self, stored: dict, name: str) -> np.ndarray:
+        """The local state-space array of :meth:`_gather_state`'s ``stored``."""
+        values = np.zeros(len(self.state.x.array))
+        values[self._u_dofs] = checkpoint.scatter_nodal(self.V, stored["u"], f"{name}: u")
+        values[self._p_dofs] = checkpoint.scatter_nodal(self.Q, stored["p"], f"{name}: p_m")
+        return values
 
     # ---------------------------------------------------------------- output
     def displacement(self) -> fem.Function:

@@ -3,13 +3,15 @@
 ``run(case)`` is the Python API behind ``hfcoupled run``. It validates everything (case keys,
 benchmark assumptions, the output directory) before the first solve, prints one progress line
 per step on rank 0, cuts the step back when a solve fails, and writes the output directory
-described in :mod:`hfcoupled.io` only when the run has finished.
+described in :mod:`hfcoupled.io` only when the run has finished, keeping a checkpoint to
+restart from (:mod:`hfcoupled.checkpoint`; ``run(..., restart=True)``).
 """
 
 from __future__ import annotations
 
 import math
 import time as _time
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,11 +20,11 @@ from mpi4py import MPI
 
 from dolfinx import fem
 
-from . import __version__, config, coupling, damage, heterogeneity, meshing, verification
-from . import natural_fractures, nonlocal_damage
+from . import __version__, checkpoint, config, coupling, damage, heterogeneity, meshing
+from . import natural_fractures, nonlocal_damage, verification
+from .io import OutputDirectory, OutputError, Table
 from .lubrication import Fluid, Leakoff
 from .wells import Well
-from .io import OutputDirectory, Table
 from .metrics import PointSampler, gather_p1, line_points
 from .poroelasticity import BiotRock, Poroelasticity, SideCondition
 
@@ -227,21 +229,30 @@ def wells(case: config.Case) -> list[Well]:
 
 def run(case: config.Case | str | Path, output_dir: str | Path | None = None,
         overwrite: bool = False, quiet: bool = False,
-        comm: MPI.Comm = MPI.COMM_WORLD) -> Result:
+        comm: MPI.Comm = MPI.COMM_WORLD, restart: bool = False) -> Result:
     """Run a case (a :class:`~hfcoupled.config.Case` or a TOML path).
 
     With ``output_dir`` None nothing is written; the :class:`Result` holds the time series,
-    the summary and the final fields.
+    the summary and the final fields. With ``restart`` the run in ``output_dir`` is continued
+    from its checkpoint (:mod:`hfcoupled.checkpoint`; an unfinished run's, else a finished
+    one's, to carry it on to a later ``time.end``), on any number of ranks; the case may
+    differ from the checkpoint's only in :data:`hfcoupled.config.RESTART_MUTABLE`.
     """
     if not isinstance(case, config.Case):
         case = config.load(case)
     started = _time.perf_counter()
+    resumed = _read_checkpoint(case, output_dir, comm) if restart else None
     problem, field, multipliers, weak_bands = _build(case, comm)
     check = verification.for_case(case, problem, field)  # may raise CaseError: nothing written yet
-    output = OutputDirectory(output_dir, comm, overwrite) if output_dir is not None else None
+    if resumed is not None:  # a mesh that is not the checkpoint's fails here, still unwritten
+        if field is not None:
+            field.restore_checkpoint(resumed["damage"])
+        problem.restore_checkpoint(resumed["problem"])
+    output = OutputDirectory(output_dir, comm, overwrite, resume=restart) \
+        if output_dir is not None else None
     try:
         result = _time_loop(case, problem, field, multipliers, weak_bands, check, output,
-                            quiet, started)
+                            quiet, started, resumed)
     except BaseException as error:
         if output is not None:
             output.fail(f"{type(error).__name__}: {error}")
@@ -251,8 +262,28 @@ def run(case: config.Case | str | Path, output_dir: str | Path | None = None,
     return result
 
 
+def _read_checkpoint(case: config.Case, output_dir, comm: MPI.Comm) -> dict:
+    """The checkpoint to restart ``output_dir`` from, checked against ``case``."""
+    if output_dir is None:
+        raise OutputError("a restart needs the output directory of the run to continue")
+    path = OutputDirectory.resume_from(output_dir, comm)
+    stored = checkpoint.read(path)
+    written = config.from_dict(tomllib.loads(stored["case"]))
+    changed = config.restart_changes(written, case)
+    if changed:
+        raise config.CaseError(
+            f"restart from {path}: the case differs from the checkpoint's in keys a restart "
+            f"may not change: {'; '.join(changed)} (allowed to change: "
+            f"{', '.join(config.RESTART_MUTABLE)})")
+    t = stored["loop"]["time"]
+    if case["time.end"] < t * (1 - 1e-12):
+        raise config.CaseError(f"restart from {path}: time.end = {case['time.end']:g} s is "
+                               f"before the checkpoint's time, {t:g} s")
+    return stored
+
+
 def _time_loop(case, problem, field, multipliers, weak_bands, check, output, quiet,
-               started) -> Result:
+               started, resumed=None) -> Result:
     comm = problem.comm
     say = (lambda text: None) if quiet or comm.rank != 0 else (
         lambda text: print(text, flush=True))
@@ -284,7 +315,8 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
                     ("leaked_volume", "m^2"), ("mass_balance_error", "-")]
     columns += check.columns
     table = Table(columns)
-    fields = _FieldWriter(problem, field, output)
+    restarts = 0 if resumed is None else resumed["restarts"] + 1
+    fields = _FieldWriter(problem, field, output, restarts)
     fracture_files = _FractureWriter(problem, output)
     _write_properties(case, field, multipliers, weak_bands, output)
     profiles = _Profiles(case, problem, output)
@@ -366,24 +398,66 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
         return report.stopped or (stop_length > 0 and table.column("crack_length")[-1]
                                   > stop_length)
 
-    try:  # the initial load has no time step to cut back
-        report = solve(problem.apply_load)
-        if not np.all(np.isfinite(problem.state.x.array)):
-            raise FloatingPointError("non-finite values in the solution")
-    except (RuntimeError, FloatingPointError) as error:
-        raise SimulationError(f"the initial state (step 0, t = 0 s: the in-situ stress, the "
-                              f"initial cracks' pressure and the loads at t = 0, applied at "
-                              f"once) failed: {error}") from error
-    problem.commit_step()
-    record(0, 0.0, 0.0, report, 0)
-    fields.write(0.0)
-    fracture_files.write(0.0)
-    profiles.write(0.0)
-    stopped = reached_stop(report) if field is not None else False
+    def save_checkpoint():
+        """checkpoint.pkl: the problem's state and the loop's (collective)."""
+        if output is None:
+            return
+        data = {"case": case.to_toml(), "ranks": comm.size, "restarts": restarts,
+                "loop": {"time": t, "step": step, "nominal": nominal, "previous": previous,
+                         "total_iterations": total_iterations, "columns": table.columns,
+                         "rows": table.rows, "fracture_index": fracture_files.index,
+                         "profiles": {n: p.rows for n, p in profiles.tables.items()},
+                         "verification": check.state(),
+                         "wall_time": elapsed + _time.perf_counter() - started},
+                "problem": problem.checkpoint_state(),
+                "damage": field.checkpoint_state() if field is not None else None}
+        target = output.path(checkpoint.FILE_NAME)  # collective
+        error = None
+        if comm.rank == 0:
+            try:
+                checkpoint.write(target, data)
+            except OSError as err:  # the previous checkpoint is kept (atomic write)
+                error = f"cannot write the checkpoint {target}: {err}"
+        error = comm.bcast(error, root=0)
+        if error:
+            raise OutputError(error)
 
-    t, step, nominal, previous = 0.0, 0, case["time.dt"], None
+    if resumed is None:
+        try:  # the initial load has no time step to cut back
+            report = solve(problem.apply_load)
+            if not np.all(np.isfinite(problem.state.x.array)):
+                raise FloatingPointError("non-finite values in the solution")
+        except (RuntimeError, FloatingPointError) as error:
+            raise SimulationError(f"the initial state (step 0, t = 0 s: the in-situ stress, "
+                                  f"the initial cracks' pressure and the loads at t = 0, "
+                                  f"applied at once) failed: {error}") from error
+        problem.commit_step()
+        record(0, 0.0, 0.0, report, 0)
+        t, step, nominal, previous, elapsed = 0.0, 0, case["time.dt"], None, 0.0
+        total_iterations = report.linear_iterations
+        stopped = reached_stop(report) if field is not None else False
+    else:
+        loop = resumed["loop"]
+        if [tuple(c) for c in loop["columns"]] != table.columns:
+            raise checkpoint.CheckpointError("the checkpoint's time series has other columns "
+                                             "than this case's")
+        t, step, nominal, previous = loop["time"], loop["step"], loop["nominal"], \
+            loop["previous"]
+        total_iterations, elapsed = loop["total_iterations"], loop["wall_time"]
+        table.rows = [list(row) for row in loop["rows"]]
+        for name, rows in loop["profiles"].items():
+            profiles.tables[name].rows = [list(row) for row in rows]
+        fracture_files.index = list(loop["fracture_index"])
+        check.set_state(loop["verification"])
+        stopped = False
+        say(f"restart {restarts}: from the checkpoint of step {step}, t = {t:.6g} s")
+    fields.write(t)   # a restart's field files start at its time
+    if resumed is None:
+        fracture_files.write(0.0)
+        profiles.write(0.0)
+    save_checkpoint()
+
     growth, dt_max, dt_min = case["time.dt_growth"], case["time.dt_max"], case["time.dt_min"]
-    total_iterations = report.linear_iterations
     while t < end * (1 - 1e-12) and not stopped:
         target = next(x for x in landings if x > t * (1 + 1e-12))
         dt = min(nominal, dt_max)
@@ -432,18 +506,23 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
                 f"damage.stop_crack_length = {stop_length:g} m"
                 + (" (within the staggered iterations of this step)" if report.stopped else ""))
         every = case["output.fields_every"]
-        if stopped or any(math.isclose(t, x, rel_tol=1e-12) for x in output_times) or (
-                every and step % every == 0):
+        written = stopped or any(math.isclose(t, x, rel_tol=1e-12) for x in output_times) or (
+            every and step % every == 0)
+        if written:
             fields.write(t)
             fracture_files.write(t)
             profiles.write(t)
+        checkpoints = case["output.checkpoint_every"]
+        if written or (checkpoints and step % checkpoints == 0):
+            save_checkpoint()
 
     fields.close()
-    wall = comm.allreduce(_time.perf_counter() - started, op=MPI.MAX)
+    wall = comm.allreduce(elapsed + _time.perf_counter() - started, op=MPI.MAX)
     summary = {"case": case["case.name"], "hfcoupled_version": __version__,
                "ranks": comm.size, "dofs": problem.num_dofs,
                "cells": problem.domain.mesh.topology.index_map(2).size_global,
                "mesh_size_m": case["domain.mesh_size"], "steps": step, "final_time_s": t,
+               "restarts": restarts,
                "first_step_diffusion_number": diffusion_number,
                "linear_iterations_total": total_iterations, "wall_time_s": wall,
                "stopped_at_crack_length": stopped,
@@ -614,9 +693,10 @@ def _first_step_diffusion_number(case, problem) -> float:
 
 
 class _FieldWriter:
-    """VTX files in fields/: displacement.bp (P2), pore_pressure.bp and damage.bp (P1)."""
+    """VTX files in fields/: displacement.bp (P2), pore_pressure.bp and damage.bp (P1); after
+    the k-th restart NAME.restartK.bp (a VTX file cannot be appended to)."""
 
-    def __init__(self, problem: Poroelasticity, field, output):
+    def __init__(self, problem: Poroelasticity, field, output, restarts: int = 0):
         self.problem = problem
         self.writers = []
         if output is None:
@@ -629,7 +709,7 @@ class _FieldWriter:
         if field is not None:
             written.append(("damage", field.d))
         for name, function in written:
-            path = output.path(f"fields/{name}.bp")
+            path = output.path(f"fields/{name}{f'.restart{restarts}' if restarts else ''}.bp")
             self.writers.append(VTXWriter(problem.comm, str(path), [function], engine="BP4"))
 
     def write(self, t: float) -> None:

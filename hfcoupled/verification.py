@@ -56,6 +56,16 @@ class Verification:
 
     name = "none"
     columns: list[tuple[str, str]] = []
+    #: the attributes :meth:`record` accumulates: a checkpoint keeps them
+    recorded: tuple[str, ...] = ()
+
+    def state(self) -> dict:
+        """What :meth:`record` has accumulated (for a checkpoint)."""
+        return {name: getattr(self, name) for name in self.recorded}
+
+    def set_state(self, state: dict) -> None:
+        for name in self.recorded:
+            setattr(self, name, state[name])
 
     def required_times(self) -> list[float]:
         return []
@@ -72,6 +82,7 @@ class Verification:
 
 class TerzaghiVerification(Verification):
     name = "terzaghi"
+    recorded = ("settlement_errors", "excursion", "errors_at_degree", "profiles", "history")
     columns = [("settlement", "m"), ("settlement_analytical", "m"),
                ("pressure_error_l2", "-")]
     degrees = (0.2, 0.5, 0.8)
@@ -189,6 +200,7 @@ class TerzaghiVerification(Verification):
 
 class MandelVerification(Verification):
     name = "mandel"
+    recorded = ("history", "profiles")
     columns = [("centre_pressure", "Pa"), ("centre_pressure_analytical", "Pa"),
                ("plate_displacement", "m"), ("plate_displacement_analytical", "m")]
     profile_times = (0.01, 0.1, 0.5, 1.0)  # c t / a²
@@ -290,6 +302,7 @@ class GriffithVerification(Verification):
     """
 
     name = "griffith"
+    recorded = ("history", "snapshots")
     columns = [("load", "Pa"), ("load_over_critical", "-"), ("crack_tip", "m")]
     broken = 0.95  # d at which a vertex counts as broken, for the tip
     growth = 0.125  # of a, per tip, in one step: a run (the tip does not move before it)
@@ -482,6 +495,7 @@ class KGDVerification(Verification):
     """
 
     name = "kgd"
+    recorded = ("history",)
     columns = [("effective_time", "s"), ("half_length", "m"),
                ("half_length_reference", "m"), ("inlet_opening_reference", "m"),
                ("inlet_net_pressure_reference", "Pa")]
