@@ -77,6 +77,13 @@ FRACTURE_UPDATES = 25
 SNES_PREFIX = "hydraulic_"
 #: ``solver.fracture_linear = "mumps"``: one LU factorisation per Newton iteration
 MUMPS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
+#: MUMPS's INFOG(1) when a factorisation ran out of the workspace its analysis estimated (the
+#: pivoting of an ill-conditioned Jacobian can need more: INFOG(1) = −9, 1.2 M entries short,
+#: seen in a KGD M-vertex trial with suction at the tip); its manual's remedy: ICNTL(14), the
+#: workspace's relaxation in per cent, raised
+MUMPS_WORKSPACE_ERRORS = (-8, -9, -14, -17, -20)
+#: ICNTL(14) is doubled up to this (per cent) before a step is cut back instead
+MUMPS_MAX_RELAXATION = 1000
 #: ``solver.fracture_linear = "fieldsplit"``: right-preconditioned GMRES (its tolerance,
 #: solver.rtol, then bounds the true residual; not converged in solver.max_iterations, the
 #: SNES stops with a linear-solve failure and the step is cut back) with a block upper-
@@ -233,6 +240,28 @@ def _weakly(method):
     communicators alive (the 2-rank suite aborted in a late test's mesh creation)."""
     reference = weakref.WeakMethod(method)
     return lambda *args: reference()(*args)
+
+
+def enlarge_mumps_workspace(ksp: PETSc.KSP) -> bool:
+    """If the MUMPS LU factorisation of ``ksp`` failed for lack of workspace
+    (:data:`MUMPS_WORKSPACE_ERRORS`), double its relaxation ICNTL(14) (at most
+    :data:`MUMPS_MAX_RELAXATION` per cent) and return True: solve again. False for any other
+    failure, another solver, or at the limit."""
+    pc = ksp.getPC()
+    if pc.getType() != PETSc.PC.Type.LU or pc.getFactorSolverType() != "mumps":
+        return False
+    factor = pc.getFactorMatrix()
+    relaxation = factor.getMumpsIcntl(14)
+    if factor.getMumpsInfog(1) not in MUMPS_WORKSPACE_ERRORS or \
+            relaxation >= MUMPS_MAX_RELAXATION:
+        return False
+    # a new factor matrix: PETSc skips the numeric factorisation of one whose last failed
+    operators = pc.getOperators()
+    pc.reset()
+    pc.setOperators(*operators)
+    pc.setFactorSetUpSolverType()
+    pc.getFactorMatrix().setMumpsIcntl(14, min(2 * max(relaxation, 20), MUMPS_MAX_RELAXATION))
+    return True
 
 
 class CrackGrowthExceeded(RuntimeError):
@@ -1106,11 +1135,15 @@ class HydraulicFracture(Poroelasticity):
         its = linear = 0
         for line_search in LINE_SEARCHES:
             self._snes.getLineSearch().setType(line_search)
-            start.copy(self._X)
-            self._snes.solve(None, self._X)
-            reason = self._snes.getConvergedReason()
-            its += self._snes.getIterationNumber()
-            linear += self._snes.getLinearSolveIterations()
+            while True:  # again from the start if MUMPS only lacked workspace
+                start.copy(self._X)
+                self._snes.solve(None, self._X)
+                reason = self._snes.getConvergedReason()
+                its += self._snes.getIterationNumber()
+                linear += self._snes.getLinearSolveIterations()
+                if reason != PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE or \
+                        not enlarge_mumps_workspace(self._snes.getKSP()):
+                    break
             if reason > 0:
                 break
         start.destroy()

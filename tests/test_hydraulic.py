@@ -18,7 +18,7 @@ from mpi4py import MPI
 
 import hfcoupled
 from dolfinx import mesh as dmesh
-from hfcoupled import analytical, config, simulation
+from hfcoupled import analytical, config, coupling, simulation
 
 A, ELL, H = 0.1, 0.02, 0.01                 # m: initial half-length, ℓ, h in the band
 E, NU = 19.2e9, 0.2
@@ -410,3 +410,43 @@ def test_a_grown_fracture_is_broken_through_behind_its_tips():
     field.reset()
     assert np.array_equal(field.d.x.array, before)
     assert np.array_equal(field.lower.x.array, before)
+
+
+@pytest.mark.serial
+def test_mumps_short_of_workspace_is_given_more():
+    """A matrix whose tiny diagonal forces MUMPS to delay pivots past its analysis's estimate
+    (INFOG(1) = −9 at the default ICNTL(14) = 20 %, as a KGD M-vertex trial's Jacobian did):
+    coupling.enlarge_mumps_workspace doubles ICNTL(14) on a new factor matrix until the
+    factorisation fits (here at 80 %), and declines other failures and other solvers."""
+    import scipy.sparse as sp
+    from petsc4py import PETSc
+
+    n = 60
+    ring = sp.diags([np.ones(n - 1), np.ones(n - 1)], [-1, 1])
+    a = sp.csr_matrix(-sp.kron(sp.eye(n), ring) - sp.kron(ring, sp.eye(n))
+                      + 1e-10 * sp.eye(n * n))
+    matrix = PETSc.Mat().createAIJ(size=a.shape, csr=(a.indptr, a.indices, a.data),
+                                   comm=MPI.COMM_SELF)
+    matrix.assemble()
+    ksp = PETSc.KSP().create(MPI.COMM_SELF)
+    ksp.setOperators(matrix)
+    ksp.setType("preonly")
+    ksp.getPC().setType("lu")
+    ksp.getPC().setFactorSolverType("mumps")
+    b, x = matrix.createVecs()
+    b.set(1.0)
+    relaxations = []
+    for _ in range(10):
+        ksp.solve(b, x)
+        relaxations.append(ksp.getPC().getFactorMatrix().getMumpsIcntl(14))
+        if ksp.getConvergedReason() > 0 or not coupling.enlarge_mumps_workspace(ksp):
+            break
+    assert relaxations[0] == 20 and len(relaxations) > 1  # the default fails
+    assert ksp.getConvergedReason() > 0
+    residual = b.duplicate()
+    matrix.mult(x, residual)
+    residual.axpy(-1.0, b)
+    assert residual.norm() < 1e-8 * b.norm()
+    assert not coupling.enlarge_mumps_workspace(ksp)  # converged: nothing to enlarge
+    ksp.getPC().setType("jacobi")
+    assert not coupling.enlarge_mumps_workspace(ksp)
