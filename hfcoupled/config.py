@@ -553,6 +553,11 @@ class Case:
     def to_toml(self) -> str:
         return tomli_w.dumps(self.to_dict())
 
+    def given_toml(self) -> str:
+        """Only the keys that were given (not defaults or derived values): the case file that
+        :func:`from_dict` reads back to this case, defaults, derivations and checks alike."""
+        return tomli_w.dumps(_unflatten({k: self.values[k] for k in self.explicit}))
+
     def describe(self) -> str:
         """Human-readable listing: every key with its value, unit and whether it is a default."""
         lines = []
@@ -1151,7 +1156,8 @@ def _griffith_checks(c: Case) -> list[str]:
 
 #: the keys a restart (``hfcoupled run --restart``) may change: what is written and when, how
 #: the steps are chosen and solved, when to stop; the model and its state must stay the same
-RESTART_MUTABLE = ("case.name", "time.end", "time.dt_growth", "time.dt_min", "time.dt_max",
+RESTART_MUTABLE = ("case.name", "time.end", "time.dt", "time.dt_growth", "time.dt_min",
+                   "time.dt_max",
                    "output.times", "output.fields_every", "output.plots",
                    "output.checkpoint_every", "solver.linear", "solver.fracture_linear",
                    "solver.rtol", "solver.max_iterations", "solver.newton_max_iterations",
@@ -1162,10 +1168,22 @@ RESTART_MUTABLE = ("case.name", "time.end", "time.dt_growth", "time.dt_min", "ti
 
 def restart_changes(written: Case, now: Case) -> list[str]:
     """The keys other than :data:`RESTART_MUTABLE` whose values differ between the case a
-    checkpoint was written with and the one restarting from it, as ``key: old -> new``."""
-    return [f"{name}: {written.values.get(name)!r} -> {value!r}"
-            for name, value in now.values.items()
-            if name not in RESTART_MUTABLE and written.values.get(name) != value]
+    checkpoint was written with and the one restarting from it, as ``key: old -> new``, or
+    that were given in one and not in the other (``given -> default``: whether a key is given
+    can matter, e.g. damage.length_scale with a heterogeneous strength). (time.dt only sets
+    the first step; a restart goes on with the step size it had reached.)"""
+    def given(case, name):
+        return "given" if name in case.explicit else "default"
+
+    changes = []
+    for name, value in now.values.items():
+        if name in RESTART_MUTABLE:
+            continue
+        if written.values.get(name) != value:
+            changes.append(f"{name}: {written.values.get(name)!r} -> {value!r}")
+        elif given(written, name) != given(now, name):
+            changes.append(f"{name}: {given(written, name)} -> {given(now, name)}")
+    return changes
 
 
 def load(path: str | Path, overrides: list[str] | None = None) -> Case:

@@ -830,7 +830,7 @@ def values_by_vertex(mesh: LubricationMesh, values: np.ndarray) -> np.ndarray:
 def values_at_dofs(mesh: LubricationMesh, by_vertex: np.ndarray, name: str) -> np.ndarray:
     """The local array (owned and ghost dofs) of :func:`values_by_vertex`'s ``by_vertex``."""
     out = np.asarray(by_vertex)[_network_index(mesh.network, mesh.parent_ids)]
-    if np.isnan(out).any():
+    if mesh.comm.allreduce(bool(np.isnan(out).any()), op=MPI.LOR):
         from .checkpoint import CheckpointError
 
         raise CheckpointError(f"checkpoint field {name!r}: a vertex of Γ_h has no value")

@@ -268,7 +268,11 @@ def _read_checkpoint(case: config.Case, output_dir, comm: MPI.Comm) -> dict:
         raise OutputError("a restart needs the output directory of the run to continue")
     path = OutputDirectory.resume_from(output_dir, comm)
     stored = checkpoint.read(path)
-    written = config.from_dict(tomllib.loads(stored["case"]))
+    try:
+        written = config.from_dict(tomllib.loads(stored["case"]))
+    except config.CaseError as error:
+        raise checkpoint.CheckpointError(f"the case of checkpoint {path} is not valid with "
+                                         f"this hfcoupled: {error}") from None
     changed = config.restart_changes(written, case)
     if changed:
         raise config.CaseError(
@@ -402,7 +406,7 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
         """checkpoint.pkl: the problem's state and the loop's (collective)."""
         if output is None:
             return
-        data = {"case": case.to_toml(), "ranks": comm.size, "restarts": restarts,
+        data = {"case": case.given_toml(), "ranks": comm.size, "restarts": restarts,
                 "loop": {"time": t, "step": step, "nominal": nominal, "previous": previous,
                          "total_iterations": total_iterations, "columns": table.columns,
                          "rows": table.rows, "fracture_index": fracture_files.index,
@@ -449,7 +453,9 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
             profiles.tables[name].rows = [list(row) for row in rows]
         fracture_files.index = list(loop["fracture_index"])
         check.set_state(loop["verification"])
-        stopped = False
+        # a run that stopped at damage.stop_crack_length stays stopped (unless it was raised)
+        stopped = field is not None and stop_length > 0 and \
+            table.column("crack_length")[-1] > stop_length
         say(f"restart {restarts}: from the checkpoint of step {step}, t = {t:.6g} s")
     fields.write(t)   # a restart's field files start at its time
     if resumed is None:

@@ -142,3 +142,29 @@ def test_split_active_set_follows_the_plain_newton(transition):
                            np.asarray(plain.column(name))[shared], rtol=0.01, atol=0), name
     assert np.abs(frozen.column("mass_balance_error")).max() < 1e-3
     assert max(frozen.column("split_frozen_cells")) <= 5
+
+
+def test_a_growing_fracture_restarts_as_it_was(transition, shared_tmp_path, monkeypatch):
+    """The demo's case over 10 s killed at the start of its step 5, with checkpoints every 3
+    steps (the last at step 3; step 4 was recorded past it), then restarted: Γ_h grows from
+    0.063 to 0.075 m after the restart, rebuilt as the damage advances, and l(t), p_well(t),
+    w(0, t) are the module's uninterrupted run's at the steps both take (those before the
+    steps that land on 10 s), to round-off: the same computation (tests/test_checkpoint.py
+    for the rest of the restart)."""
+    from test_checkpoint import run_killed
+
+    case = config.load(DEMO, ["output.plots=false", "time.end=10",
+                              "output.checkpoint_every=3"])
+    run_killed(case, shared_tmp_path / "kgd", monkeypatch, after=4.0)
+    restarted = hfcoupled.run(case, output_dir=shared_tmp_path / "kgd", quiet=True,
+                              restart=True).timeseries
+    plain = transition.timeseries
+    shared = np.isin(plain.column("time"), restarted.column("time"))
+    mine = np.isin(restarted.column("time"), plain.column("time"))
+    assert shared.sum() >= 6 and mine[:7].all()
+    length = restarted.column("fracture_length")
+    assert length[-1] > length[3] + 0.01 and restarted.column("lubrication_vertices")[-1] > \
+        restarted.column("lubrication_vertices")[3]
+    for name in ("fracture_length", "well_pressure_0", "well_aperture_0", "crack_length"):
+        assert np.allclose(np.asarray(restarted.column(name))[mine],
+                           np.asarray(plain.column(name))[shared], rtol=1e-9, atol=0), name
