@@ -192,6 +192,12 @@ class Poroelasticity:
 
         self._build_forms()
         self._build_boundary_conditions()
+        if self.tension is not None:  # tr(ε_0 + ε(u)) per cell, for update_tension
+            space = self.tension.function_space
+            self._trace = fem.Function(space)
+            self._trace_expression = fem.Expression(
+                ufl.tr(self.total_strain(ufl.split(self.state)[0])),
+                space.element.interpolation_points)
         # of the iterative linear solvers (solver.rtol, solver.max_iterations)
         self.linear_rtol, self.linear_max_iterations = rtol, max_iterations
         self._ksp = self._create_solver(linear_solver, rtol, max_iterations, options_prefix)
@@ -268,12 +274,6 @@ class Poroelasticity:
         """Set χ = 1 where tr(ε_0 + ε(u)) >= 0, else 0, except on cells that have switched
         :data:`SPLIT_SWITCHES` times (``switches``, counted per solve), which stay in tension.
         Returns the number of cells (global) that switched."""
-        if not hasattr(self, "_trace_expression"):
-            u, _ = ufl.split(self.state)
-            space = self.tension.function_space
-            self._trace_expression = fem.Expression(ufl.tr(self.total_strain(u)),
-                                                    space.element.interpolation_points)
-            self._trace = fem.Function(space)
         self._trace.interpolate(self._trace_expression)
         state = np.where(self._trace.x.array >= 0.0, 1.0, 0.0)
         state[switches >= SPLIT_SWITCHES] = 1.0
