@@ -242,26 +242,21 @@ def _weakly(method):
     return lambda *args: reference()(*args)
 
 
-def enlarge_mumps_workspace(ksp: PETSc.KSP) -> bool:
+def larger_mumps_workspace(ksp: PETSc.KSP) -> int | None:
     """If the MUMPS LU factorisation of ``ksp`` failed for lack of workspace
-    (:data:`MUMPS_WORKSPACE_ERRORS`), double its relaxation ICNTL(14) (at most
-    :data:`MUMPS_MAX_RELAXATION` per cent) and return True: solve again. False for any other
-    failure, another solver, or at the limit."""
+    (:data:`MUMPS_WORKSPACE_ERRORS`), the relaxation ICNTL(14) to solve again with (per cent):
+    twice the one it had, at most :data:`MUMPS_MAX_RELAXATION`. None for any other outcome,
+    another solver, or at the limit. (Solve again with a new factor matrix: PETSc skips the
+    numeric factorisation of one whose last failed.)"""
     pc = ksp.getPC()
     if pc.getType() != PETSc.PC.Type.LU or pc.getFactorSolverType() != "mumps":
-        return False
+        return None
     factor = pc.getFactorMatrix()
     relaxation = factor.getMumpsIcntl(14)
     if factor.getMumpsInfog(1) not in MUMPS_WORKSPACE_ERRORS or \
             relaxation >= MUMPS_MAX_RELAXATION:
-        return False
-    # a new factor matrix: PETSc skips the numeric factorisation of one whose last failed
-    operators = pc.getOperators()
-    pc.reset()
-    pc.setOperators(*operators)
-    pc.setFactorSetUpSolverType()
-    pc.getFactorMatrix().setMumpsIcntl(14, min(2 * max(relaxation, 20), MUMPS_MAX_RELAXATION))
-    return True
+        return None
+    return min(2 * max(relaxation, 20), MUMPS_MAX_RELAXATION)
 
 
 class CrackGrowthExceeded(RuntimeError):
@@ -501,6 +496,8 @@ class HydraulicFracture(Poroelasticity):
         self.injected_volume = self.leaked_volume = self.initial_volume = 0.0
         self.rebuilds = 0
         self._snes = self._load = self._X = self._F = self._J = None
+        # MUMPS's ICNTL(14) (per cent) once a factorisation lacked workspace, else its default
+        self.mumps_relaxation: int | None = None
         self._band_amg = self._damage_at_u = self._damage_at_u_expression = None
         self._bulk_tree = None  # the bulk mesh's bounding-box tree (fracture.tip_points)
         self._smoothed = None   # (network, its smoothed points): fracture.smoothed_points
@@ -914,6 +911,13 @@ class HydraulicFracture(Poroelasticity):
         values.destroy()
 
     # -------------------------------------------------------------- solving
+    def _set_jacobian(self, drained: bool) -> None:
+        """A new monolithic Jacobian at the iterate ``_X``, for the SNES."""
+        self._unpack(self._X)
+        self._assemble_jacobian(drained)
+        self._J = self._assemble_monolithic()
+        self._snes.setJacobian(_weakly(self._snes_jacobian), self._J, self._J)
+
     def _create_snes(self):
         if self._snes is not None:  # a new Γ_h: new sizes
             self._snes.destroy()
@@ -931,7 +935,10 @@ class HydraulicFracture(Poroelasticity):
         iterative = self.fracture_linear_solver != "mumps"
         if iterative:
             chosen.update(ksp_rtol=self.linear_rtol, ksp_max_it=self.linear_max_iterations)
-        every = {key for options in FRACTURE_LINEAR_SOLVERS.values() for key in options}
+        if self.mumps_relaxation is not None and not iterative:
+            chosen["mat_mumps_icntl_14"] = self.mumps_relaxation
+        every = {key for options in FRACTURE_LINEAR_SOLVERS.values() for key in options} | {
+            "mat_mumps_icntl_14"}
         for key in every - chosen.keys():  # left by an earlier run
             opts.delValue(f"{SNES_PREFIX}{key}")
         for key, value in {"snes_type": "newtonls", "snes_linesearch_type": "basic",
@@ -1127,23 +1134,25 @@ class HydraulicFracture(Poroelasticity):
             self._J.destroy()
             self._J = None
         if self._J is None:
-            self._unpack(self._X)
-            self._assemble_jacobian(drained)
-            self._J = self._assemble_monolithic()
-            self._snes.setJacobian(_weakly(self._snes_jacobian), self._J, self._J)
+            self._set_jacobian(drained)
         start = self._X.copy()
         its = linear = 0
         for line_search in LINE_SEARCHES:
-            self._snes.getLineSearch().setType(line_search)
             while True:  # again from the start if MUMPS only lacked workspace
+                self._snes.getLineSearch().setType(line_search)
                 start.copy(self._X)
                 self._snes.solve(None, self._X)
                 reason = self._snes.getConvergedReason()
                 its += self._snes.getIterationNumber()
                 linear += self._snes.getLinearSolveIterations()
-                if reason != PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE or \
-                        not enlarge_mumps_workspace(self._snes.getKSP()):
+                relaxation = larger_mumps_workspace(self._snes.getKSP()) if reason == \
+                    PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE else None
+                if relaxation is None:
                     break
+                self.mumps_relaxation = relaxation  # kept for the rest of the run
+                self._create_snes()
+                start.copy(self._X)
+                self._set_jacobian(drained)
             if reason > 0:
                 break
         start.destroy()

@@ -416,8 +416,9 @@ def test_a_grown_fracture_is_broken_through_behind_its_tips():
 def test_mumps_short_of_workspace_is_given_more():
     """A matrix whose tiny diagonal forces MUMPS to delay pivots past its analysis's estimate
     (INFOG(1) = −9 at the default ICNTL(14) = 20 %, as a KGD M-vertex trial's Jacobian did):
-    coupling.enlarge_mumps_workspace doubles ICNTL(14) on a new factor matrix until the
-    factorisation fits (here at 80 %), and declines other failures and other solvers."""
+    coupling.larger_mumps_workspace doubles ICNTL(14), a new solver with it (as
+    HydraulicFracture makes one, from the options database) solves again, until the
+    factorisation fits (here at 80 %); other outcomes and solvers get None."""
     import scipy.sparse as sp
     from petsc4py import PETSc
 
@@ -428,25 +429,38 @@ def test_mumps_short_of_workspace_is_given_more():
     matrix = PETSc.Mat().createAIJ(size=a.shape, csr=(a.indptr, a.indices, a.data),
                                    comm=MPI.COMM_SELF)
     matrix.assemble()
-    ksp = PETSc.KSP().create(MPI.COMM_SELF)
-    ksp.setOperators(matrix)
-    ksp.setType("preonly")
-    ksp.getPC().setType("lu")
-    ksp.getPC().setFactorSolverType("mumps")
     b, x = matrix.createVecs()
     b.set(1.0)
-    relaxations = []
-    for _ in range(10):
+    options, prefix = PETSc.Options(), "workspace_test_"
+
+    def solved(relaxation):
+        if relaxation is not None:
+            options[f"{prefix}mat_mumps_icntl_14"] = relaxation
+        ksp = PETSc.KSP().create(MPI.COMM_SELF)
+        ksp.setOptionsPrefix(prefix)
+        ksp.setOperators(matrix)
+        ksp.setType("preonly")
+        ksp.getPC().setType("lu")
+        ksp.getPC().setFactorSolverType("mumps")
+        ksp.setFromOptions()
         ksp.solve(b, x)
-        relaxations.append(ksp.getPC().getFactorMatrix().getMumpsIcntl(14))
-        if ksp.getConvergedReason() > 0 or not coupling.enlarge_mumps_workspace(ksp):
-            break
-    assert relaxations[0] == 20 and len(relaxations) > 1  # the default fails
+        return ksp
+
+    relaxations = [None]
+    try:
+        for _ in range(10):
+            ksp = solved(relaxations[-1])
+            relaxations.append(coupling.larger_mumps_workspace(ksp))
+            if relaxations[-1] is None:
+                break
+    finally:
+        options.delValue(f"{prefix}mat_mumps_icntl_14")
+    assert relaxations[1] == 40 and relaxations[-1] is None  # the default 20 % fails
     assert ksp.getConvergedReason() > 0
+    assert ksp.getPC().getFactorMatrix().getMumpsIcntl(14) == relaxations[-2]
     residual = b.duplicate()
     matrix.mult(x, residual)
     residual.axpy(-1.0, b)
     assert residual.norm() < 1e-8 * b.norm()
-    assert not coupling.enlarge_mumps_workspace(ksp)  # converged: nothing to enlarge
     ksp.getPC().setType("jacobi")
-    assert not coupling.enlarge_mumps_workspace(ksp)
+    assert coupling.larger_mumps_workspace(ksp) is None
