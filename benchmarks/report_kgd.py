@@ -364,6 +364,15 @@ def validation_section(res) -> str:
         "clipped at 0 (not committed) the damage solves of step 12 pass, but after 40 min a "
         "Newton solve's LU factorisation fails (MUMPS, DIVERGED_PCSETUP_FAILED, residual "
         "4.4e6); that was not followed further. "
+        "Followed (by hand, git 26e0a43 with ψ⁺ clipped, restarted from the step-11 "
+        "checkpoint: `hfcoupled run --restart`): that failure is MUMPS's INFOG(1) = −9, its "
+        "analysis's workspace estimate 1.2 M entries short of what the pivoting of the "
+        "step's Jacobian needed; coupling now solves again with ICNTL(14) doubled on a new "
+        "solver (tests/test_hydraulic.py, on a matrix that needs 80 %), but step 12 still "
+        "failed, after about 20 min each at Δt = 1.43 s and, with time.dt_max = 0.65 s, at "
+        "0.65 s: a later factorisation ended in MUMPS error −3 (a solve with no "
+        "factorisation; PETSc skips the numeric factorisation of a factor whose previous one "
+        "failed), not diagnosed further. "
         "Carter leak-off has its own section below.\n")
     out.append(measured(res))
     return "\n".join(out)
