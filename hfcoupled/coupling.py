@@ -536,16 +536,12 @@ class HydraulicFracture(Poroelasticity):
                                f"{self.ridge_threshold} within {self.tip_radius:g} m of a well "
                                "or an initial crack (give damage.initial_cracks through each "
                                "well)")
-        gamma = fracture.LubricationMesh(network, self.damage.function_space, self.reach,
-                                         self.shares,
-                                         self._vertex_positions(network, fronts=not reroute),
-                                         caps=self.tip_load == "caps")
+        gamma, flow = self._lubrication(network,
+                                        self._vertex_positions(network, fronts=not reroute))
         missing = [w.position for w, dof in zip(self.wells, self._well_dofs(gamma)) if dof < 0]
         if missing:
             raise RuntimeError(f"wells at {missing} are not on the fracture (no damaged ridge "
                                f"within {self.tip_radius:g} m)")
-        flow = ReynoldsFlow(gamma, self.fluid, self.leakoff, self.min_aperture,
-                            self.pressure_stabilization)
         old_gamma, old_flow = self.gamma, self.flow
         self.gamma, self.flow = gamma, flow
         self._build_operators()
@@ -592,6 +588,13 @@ class HydraulicFracture(Poroelasticity):
             flow.previous_pressure.x.array[:] = flow.pressure.x.array
         self._create_snes()
         return True
+
+    def _lubrication(self, network: fracture.Network, positions: np.ndarray):
+        """Γ_h of ``network`` with its vertices at ``positions`` (m), and the flow on it."""
+        gamma = fracture.LubricationMesh(network, self.damage.function_space, self.reach,
+                                         self.shares, positions, caps=self.tip_load == "caps")
+        return gamma, ReynoldsFlow(gamma, self.fluid, self.leakoff, self.min_aperture,
+                                   self.pressure_stabilization)
 
     def initial_pressure(self, points: np.ndarray) -> np.ndarray:
         """p_f (Pa, absolute) at t = 0 at the initial Γ_h's vertices at ``points`` (m): the
@@ -1268,12 +1271,7 @@ class HydraulicFracture(Poroelasticity):
         super().restore_checkpoint(stored)
         saved = stored["fracture"]
         network = fracture.restored_network(saved["network"], self.damage.function_space)
-        gamma = fracture.LubricationMesh(network, self.damage.function_space, self.reach,
-                                         self.shares, saved["positions"],
-                                         caps=self.tip_load == "caps")
-        self.gamma = gamma
-        self.flow = flow = ReynoldsFlow(gamma, self.fluid, self.leakoff, self.min_aperture,
-                                        self.pressure_stabilization)
+        self.gamma, self.flow = gamma, flow = self._lubrication(network, saved["positions"])
         self._smoothed, self._fronts = None, []
         self._build_operators()
         n = gamma.num_owned
