@@ -339,11 +339,13 @@ def pruned(network: Network, damage_values: np.ndarray, threshold: float) -> Net
 
 
 def smoothed_points(network: Network, width: float) -> np.ndarray:
-    """The vertices of ``network`` (m) moved to a weighted mean of their neighbours along it:
-    Gaussian weights exp(−s²/(2 σ²)) of the distance s along the graph, σ = ``width`` (m),
-    over a window |s| <= min(2σ, distance to the nearest end or junction). Ends (tips, a
-    well at a crack's end) and junctions stay; the window is symmetric, so a straight chain
-    stays straight and a chain of equally spaced vertices keeps its spacing.
+    """The vertices of ``network`` (m) moved onto a line fitted to their neighbours along it:
+    the principal line of the vertices within a window |s| <= min(2σ, distance to the nearest
+    junction or source) along the graph, weighted by exp(−s²/(2 σ²)), σ = ``width`` (m), and
+    each vertex projected onto its own line. Junctions and sources (a well at a crack's end)
+    stay. A tip's window is one-sided (the crack behind it), and so are those of the vertices
+    next to it: the line, unlike a weighted mean, has no bias there, so a straight chain stays
+    where it is, its spacing too, up to and including its tips.
 
     The extracted ridge follows mesh vertices: it zig-zags on an unstructured band and steps
     from one row of vertices to the next where the band drifts by less than h. The nearest-
@@ -351,7 +353,11 @@ def smoothed_points(network: Network, width: float) -> np.ndarray:
     side of a step to one vertex and the other side to the next; each vertex's mean
     displacement ū_i is then that of one face, and its opening vanishes (a KGD run: 5e-6
     against 4e-5 m on either side of a 4 mm step at h = ℓ/2, a 4 MPa drop at one vertex).
-    On the smoothed line both faces at a point share the same vertices.
+    On the smoothed line both faces at a point share the same vertices. A weighted mean kept
+    the tips where they were, and a step at a tip stayed: Γ_h ended in a kink at 45° that read
+    the last two vertices' apertures at half their neighbours' and took the load off the tip,
+    whose growth stalled for 8 s (a K-vertex run, h = ℓ/2: the ridge stepped from the row
+    7.5 mm below the crack line onto it, the band's centre 3–4 mm below it all along).
     """
     points = network.points
     n = len(points)
@@ -361,20 +367,27 @@ def smoothed_points(network: Network, width: float) -> np.ndarray:
     graph = coo_matrix((lengths, (network.edges[:, 0], network.edges[:, 1])), shape=(n, n))
     graph = (graph + graph.T).tocsr()
     degree = np.diff(graph.indptr)
-    special = np.flatnonzero(degree != 2)
+    sources = network.sources[network.sources >= 0]
+    fixed = np.union1d(np.flatnonzero(degree > 2), sources).astype(np.int64)
     limit = 2 * width * (1 + 1e-9)  # past round-off: a window must not lose one of its ends
     reach = np.full(n, 2 * width)
-    if len(special):
-        to_special = dijkstra(graph, indices=special, min_only=True, limit=limit)
-        reach = np.minimum(reach, to_special)
+    if len(fixed):
+        to_fixed = dijkstra(graph, indices=fixed, min_only=True, limit=limit)
+        reach = np.minimum(reach, to_fixed)
     out = points.copy()
     moved = np.flatnonzero(reach > 0)
     for chunk in np.array_split(moved, max(1, len(moved) // 256)):  # rows of n distances
         distances = dijkstra(graph, indices=chunk, limit=limit)
         for row, i in enumerate(chunk):
             window = np.flatnonzero(distances[row] <= reach[i] * (1 + 1e-9))
+            if len(window) < 3:
+                continue   # a line through two points holds both
             weights = np.exp(-0.5 * (distances[row, window] / width) ** 2)
-            out[i] = weights @ points[window] / weights.sum()
+            centre = weights @ points[window] / weights.sum()
+            offsets = points[window] - centre
+            _, vectors = np.linalg.eigh((weights[:, None] * offsets).T @ offsets)
+            tangent = vectors[:, -1]
+            out[i] = centre + ((points[i] - centre) @ tangent) * tangent
     return out
 
 

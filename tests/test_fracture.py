@@ -292,6 +292,30 @@ def test_smoothing_keeps_a_straight_line_and_evens_out_a_step():
     assert np.allclose(smooth, points, rtol=0, atol=1e-15)   # straight arms: unchanged
 
 
+def test_smoothing_straightens_a_step_at_a_tip():
+    """fracture.smoothed_points: where the ridge steps onto the next row of vertices within
+    the last few vertices (0.75 h, at 1–4 vertices from the tip), Γ_h turns by at most 10°
+    between two edges (a weighted mean kept the tip and the vertices beside it where they
+    were: turns of 13–20°; Γ_h then ended in a kink, its last apertures read half their
+    neighbours', and a K-vertex crack's growth stalled); a straight chain keeps its vertices,
+    its tip included, and so does a tilted one."""
+    h, sigma = 0.01, 0.02
+    x = np.arange(0, 0.3 + h / 2, h)
+    straight = np.column_stack([x, np.zeros_like(x)])
+    for stepped_vertices in (1, 2, 3, 4):
+        stepped = straight.copy()
+        stepped[-stepped_vertices:, 1] = 0.75 * h
+        smooth = fracture.smoothed_points(chain(stepped), sigma)
+        edges = np.diff(smooth, axis=0)
+        turns = np.abs(np.diff(np.arctan2(edges[:, 1], edges[:, 0])))
+        assert np.degrees(turns).max() <= 10.0, stepped_vertices
+        assert np.array_equal(smooth[0], stepped[0])             # the well stays
+    turned = np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+    for line in (straight, straight @ turned.T):
+        assert np.allclose(fracture.smoothed_points(chain(line), sigma), line,
+                           rtol=0, atol=1e-14)
+
+
 def test_tips_move_on_to_where_the_damage_falls_to_the_threshold(comm):
     """fracture.tip_points: Γ_h's vertices have d >= d_c, so its tip vertex lies up to an edge
     short of the d_c point of the band's cap (here OVERSHOOT beyond the drawn end, between
