@@ -294,6 +294,7 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius,
         while predecessors[i] >= 0:
             chosen.add((min(i, predecessors[i]), max(i, predecessors[i])))
             i = predecessors[i]
+    chosen = _without_dead_ends(chosen, set(tips) | set(starts.tolist()))
     if not chosen:
         return empty
     chosen_edges = np.array(sorted(chosen), dtype=np.int64)
@@ -302,6 +303,26 @@ def _shortest_path_tree(gathered, sources, tip_radius, capture_radius,
     renumber[used] = np.arange(len(used))
     source_index = np.where(source_vertices >= 0, renumber[np.maximum(source_vertices, 0)], -1)
     return Network(ids[used], points[used], renumber[chosen_edges], source_index)
+
+
+def _without_dead_ends(edges: set, ends: set) -> set:
+    """``edges`` (vertex pairs) without the branches that end at a vertex not in ``ends``
+    (the tips and the sources), repeatedly: a previous Γ_h's tip that the growing band's new
+    tip, beside it on another row of the band, has left behind. Kept, its path stood as a
+    spur beside the new one, the two shared the band's opening between them, each read an
+    aperture of ~0 (3e-7 against 1e-5 m) and the fluid could not reach the tip: a K-vertex
+    crack (benchmarks/kgd_toughness.py, h = ℓ/2) stalled for up to 11 s, its pressure 13 %
+    high, until the band broke through."""
+    edges = set(edges)
+    while True:
+        degree: dict = {}
+        for a, b in edges:
+            degree[a] = degree.get(a, 0) + 1
+            degree[b] = degree.get(b, 0) + 1
+        dead = {v for v, k in degree.items() if k == 1 and v not in ends}
+        if not dead:
+            return edges
+        edges = {e for e in edges if e[0] not in dead and e[1] not in dead}
 
 
 def pruned(network: Network, damage_values: np.ndarray, threshold: float) -> Network:

@@ -213,6 +213,32 @@ def test_the_network_only_grows_from_a_previous_one(comm):
 
 
 
+def test_a_grown_network_drops_the_old_tip_it_passed_by(comm):
+    """The tip of a growing Γ_h moves to a vertex beside the old one (another row of the
+    band): the old tip's path goes, and every end of Γ_h is a tip or a source. Kept (the
+    network only grew), it stood as a spur beside the new path, the two shared the band's
+    opening, each read an aperture of ~0 (3e-7 against 1e-5 m), the fluid could not reach the
+    tip and a K-vertex crack's growth stalled while its pressure rose 13 %."""
+    line, jog = ((0.3, 0.5), (0.5, 0.5)), ((0.5, 0.5), (0.53, 0.53))
+    extension = ((0.5, 0.5), (0.7, 0.5))
+    segments = [line, jog, extension]
+    bands = tuple(meshing.Refinement(a, b, H, 3 * ELL) for a, b in segments)
+    domain = meshing.rectangle(comm, 1.0, 1.0, 0.1, False, bands, tuple(segments))
+    field = damage.DamageField(domain.mesh)
+    field.model = MODEL
+    field.add_cracks([line, jog])          # the crack turned up at its end ...
+    sources = np.array([(0.35, 0.5)])
+    first = fracture.ridge_network(field.d, sources, THRESHOLD, 2 * ELL, 2 * ELL)
+    assert first.points[:, 1].max() > 0.52            # its tip at the jog's end
+    field.add_cracks([extension])          # ... then grew on along its line
+    grown = fracture.ridge_network(field.d, sources, THRESHOLD, 2 * ELL, 2 * ELL,
+                                   previous=first)
+    ends = np.flatnonzero(degrees(grown) == 1)
+    assert len(ends) == 2                              # the two tips: no spur
+    assert grown.points[ends, 0].max() > 0.7 - H / 2
+    assert grown.points[:, 1].max() < 0.5 + H          # the jog's path is gone
+
+
 def test_a_cored_band_gives_its_centre_line(comm):
     """A fluid-driven crack's band is broken through (d = 1) within a core of half-width h,
     so the rows of vertices beside its line have d = 1 too: a plateau of d on which every row
