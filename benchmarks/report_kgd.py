@@ -60,7 +60,7 @@ def _band_stiffness() -> str:
         "away from the band; [band compliance](#fracture-compliance-of-a-static-crack-band)): "
         f"at the K vertex l about {200 / 3 * d['1']['D']:.1f} % long at h = ℓ, "
         f"{200 / 3 * d['0.5']['D']:.1f} % at h = ℓ/2. So the K vertex's l within 3 % needs "
-        "h ≤ ℓ/2 and, there, a tip that does not stick. ")
+        "h ≤ ℓ/2. ")
 
 
 def summary_rows(res) -> list[list[str]]:
@@ -248,7 +248,7 @@ def validation_section(res) -> str:
             f"{100 * (r['lefm']['inlet_opening_over_sharp'] ** (1 / 3) - 1):+.1f} %)"
             for r in tough)
         out.append(
-            "**The toughness-dominated crack (open: l 3 %).** The K vertex's l ∝ E'^(2/3), "
+            "**The toughness-dominated crack (l 3 %: met at h = ℓ/2, not at h = ℓ).** The K vertex's l ∝ E'^(2/3), "
             "w ∝ E'^(−2/3), p ∝ E'^(−1/3) at a given toughness, and the band at h = ℓ is "
             "stiffer than the crack it stands for: read as an E' raised by the inverse of the "
             "w(0) / sharp column, that stiffness accounts for most of the runs' mean errors: "
@@ -271,13 +271,12 @@ def validation_section(res) -> str:
             "sticks belong to the mesh: the same case with h = 9.9 mm (another unstructured "
             "mesh of the band, h/ℓ = 0.495) has none of them and meets the K vertex: l 1.8 %, "
             "w(0) 3.2 %, p(0) 3.8 % at most, l +0.2 %, p(0) −0.1 % on average (66 steps; by "
-            "hand, git f001ddc). The band's propagation is pinned on some meshes (not by badly "
-            "shaped cells: see the next section), so a single mesh's largest error at h = ℓ/2 "
-            "is a matter of luck: "
-            "benchmarks/kgd_toughness.py runs the case on four meshes of the band and judges "
-            "each ([KGD K vertex](#fracture-kgd-k-vertex-at-h--ℓ2-on-four-meshes)); a band fine "
-            "enough that it no longer sticks (h < ℓ/2) is untried (h = ℓ/4, 48k dofs: its "
-            "first steps took up to 177 Newton iterations each; not run further).\n")
+            "hand, git f001ddc). The sticks were Γ_h's, not the band's: a spur left by the old tip "
+            "beside the new one, or a kink at the tip, read the tip's aperture at ~0 and kept "
+            "the fluid from it; both are mended (git 84b0345, ea3b1a6; the [KGD K vertex]"
+            "(#fracture-kgd-k-vertex-at-h--ℓ2-on-four-meshes) section), and "
+            "benchmarks/kgd_toughness.py, which runs the case on four meshes of the band and "
+            "judges each, now meets the K vertex on all four.\n")
     out.append(
         "Not verified yet: the M vertex and the power-law M vertex. In the M vertex the inlet "
         "net pressure over the AT1 strength σ_c = sqrt(3 G_c E/(8ℓ)) is p(0)/σ_c = "

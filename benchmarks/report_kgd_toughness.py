@@ -51,8 +51,8 @@ def validation_section(res) -> str:
         "ℓ/2 and why four meshes: at h = ℓ the band is 3 % stiffer than a sharp crack (see "
         "[band compliance](#fracture-compliance-of-a-static-crack-band)), which is what keeps "
         "the [KGD](#fracture-kgd-hydraulic-fractures-from-one-well) water runs at h = ℓ about "
-        "3 % long; at h = ℓ/2 it is 1 %, but on one unstructured mesh the band's growth may "
-        "stall for several steps.\n")
+        "3 % long; at h = ℓ/2 it is 1 %, and until git ea3b1a6 the growth stalled for "
+        "several steps on some meshes (below).\n")
     out.append(f"**Command.** `{res['command']}`\n")
     rows = []
     for r in runs:
@@ -70,13 +70,18 @@ def validation_section(res) -> str:
                "signed mean over it; K_I / K_eff: the final state's stress intensity from its "
                "own pressure on Γ_h (kgd.py's LEFM check).\n")
     out.append(
-        "What makes a mesh stall is not found. Not its cells' shape (by hand, git ab88b70, the "
-        "cells within 2 cm of the crack line at x = 0.2–0.4 m): the h = 1 cm mesh's are the "
-        "best shaped of the four (smallest angle 39.6° against 34.3–36.9°), and h = 10.0 and "
-        "10.1 mm put the line's vertices at the same x (every 1 cm; 9.8 and 9.9 mm every 9.8 "
-        "mm), so the stall at l = 0.32 m sits on a line vertex of both but only one stalls. Nor "
-        "the staggered solve stopping early: a tolerance of 1e-5 instead of 1e-4 reproduces "
-        "the h = 1 cm run to 4 digits (the stalled damage is a fixed point).\n")
+        "What made a mesh stall was Γ_h, not the band (found by hand in the fields of the "
+        "stalled runs, git 9ef48de and 84b0345). Within a step Γ_h only grows, and where the "
+        "band's new tip lay on the next row of mesh vertices the old tip's path stayed as a "
+        "spur beside the new one: the two shared the band's opening, each read an aperture "
+        "of ~0 (3e-7 against 1e-5 m), and the fluid could not reach the tip (h = 9.8 and "
+        "10.1 mm stalled so for up to 11 s, p(0) 13 % high); and where the ridge stepped onto "
+        "the next row at its last vertex, Γ_h ended in a 45° kink whose last apertures read "
+        "half their neighbours' (h = 10.0 mm, 8 s at l = 0.32 m). Since git ea3b1a6 a grown "
+        "Γ_h drops dead ends that are neither a tip nor a source, and since 84b0345 its "
+        "smoothing fits a line to each vertex's window, so the tips are smoothed too "
+        "(hfcoupled/fracture.py; tests/test_fracture.py). Restarted from the h = 10.0 mm "
+        "run's step before its stall with the smoothing alone, the crack grew on at once.\n")
     out.append(figure(NAME, "KGD K vertex at h = ℓ/2 on four meshes: l, w(0), p(0)"))
     out.append(measured(res))
     return "\n".join(out)
