@@ -301,8 +301,9 @@ def _keys() -> list[Key]:
           "plus two cells).", _positive,
           derived=lambda c: 2 * c["damage.length_scale"] + 2 * damage_mesh_size(c)),
         K("fracture.smoothing", float, _REQUIRED, "m", ">= 0",
-          "σ of the Gaussian smoothing of the lubrication mesh's vertices along it (tips, "
-          "wells at a crack's end and junctions stay; hfcoupled/fracture.py, smoothed_points): "
+          "σ of the Gaussian window of the lubrication mesh's smoothing: each vertex goes "
+          "onto the line fitted to its neighbours along it, the tips too (wells at a crack's "
+          "end and junctions stay; hfcoupled/fracture.py, smoothed_points): "
           "the extracted ridge zig-zags between rows of vertices, and where it steps from one "
           "row to the next the aperture pinched. 0: none. Default: damage.length_scale.",
           _nonnegative, derived=lambda c: c["damage.length_scale"]),
