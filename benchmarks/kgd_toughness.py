@@ -5,9 +5,10 @@ an initial crack of 0.05 m at 3 MPa, dry impermeable rock, 120 s) with water (0.
 cm and h = ℓ/2 along the embedded crack line (refined within 3ℓ of it): K_m = 13.6 (14.8 at
 K_eff), l/ℓ about 12–18 over the compared second half. At h = ℓ/2 the band is stiffer than a
 sharp crack by D = 0.9 % only (benchmarks/band_compliance.py; 3.2 % at h = ℓ, which is what
-keeps kgd.py's water runs at h = ℓ about 3 % long), but on one unstructured mesh its growth
-can stall for several steps (by hand: h = 1 cm did, h = 9.9 mm did not). So the case runs on
-four meshes of the band, h = 9.8, 9.9, 10.0 and 10.1 mm (h/ℓ = 0.49–0.505: K_eff = K_IC
+keeps kgd.py's water runs at h = ℓ about 3 % long). Until git ea3b1a6 its growth stalled for
+several steps on some meshes (Γ_h's tip read ~0 aperture: a spur left by the old tip beside
+the new one, or a kink at the tip; docs/validation.md). So the case runs on four meshes of
+the band, h = 9.8, 9.9, 10.0 and 10.1 mm (h/ℓ = 0.49–0.505: K_eff = K_IC
 sqrt(1 + 3h/(8ℓ)) within 0.1 % of each other), and each is judged alone: a mesh that stalls
 fails, no averaging.
 
@@ -16,7 +17,7 @@ solution of the run's K_m at K_eff (Garagash's K vertex for K_m >= 4, the regime
 the same fluid volume, over the second half of the run. Tolerances from issue #4 (K vertex):
 l within 3 %, w(0) and p(0) within 5 %.
 
-    .venv/bin/python benchmarks/kgd_toughness.py --jobs 2   # ~40 min on 2 cores (2203 s measured)
+    .venv/bin/python benchmarks/kgd_toughness.py --jobs 2   # ~17 min on 2 cores (1028 s measured, git ea3b1a6)
 """
 
 from __future__ import annotations
