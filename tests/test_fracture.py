@@ -27,13 +27,14 @@ MODEL = damage.DamageModel(model="AT1", energy_release_rate=100.0, length_scale=
 OVERSHOOT = (1 - np.sqrt(THRESHOLD)) * 2 * ELL
 
 
-def banded(comm, segments):
-    """A unit square refined around the segments, their AT1 bands drawn."""
+def banded(comm, segments, drawn=None):
+    """A unit square refined around the segments, the AT1 bands of ``drawn`` (default: all
+    of them) drawn."""
     bands = tuple(meshing.Refinement(a, b, H, 3 * ELL) for a, b in segments)
     domain = meshing.rectangle(comm, 1.0, 1.0, 0.1, False, bands, tuple(segments))
     field = damage.DamageField(domain.mesh)
     field.model = MODEL
-    field.add_cracks(segments)
+    field.add_cracks(segments if drawn is None else drawn)
     return field
 
 
@@ -221,12 +222,7 @@ def test_a_grown_network_drops_the_old_tip_it_passed_by(comm):
     tip and a K-vertex crack's growth stalled while its pressure rose 13 %."""
     line, jog = ((0.3, 0.5), (0.5, 0.5)), ((0.5, 0.5), (0.53, 0.53))
     extension = ((0.5, 0.5), (0.7, 0.5))
-    segments = [line, jog, extension]
-    bands = tuple(meshing.Refinement(a, b, H, 3 * ELL) for a, b in segments)
-    domain = meshing.rectangle(comm, 1.0, 1.0, 0.1, False, bands, tuple(segments))
-    field = damage.DamageField(domain.mesh)
-    field.model = MODEL
-    field.add_cracks([line, jog])          # the crack turned up at its end ...
+    field = banded(comm, [line, jog, extension], drawn=[line, jog])  # turned up at its end ...
     sources = np.array([(0.35, 0.5)])
     first = fracture.ridge_network(field.d, sources, THRESHOLD, 2 * ELL, 2 * ELL)
     assert first.points[:, 1].max() > 0.52            # its tip at the jog's end
