@@ -37,7 +37,7 @@ from dolfinx import fem, geometry
 from dolfinx.fem import petsc as fem_petsc
 
 from . import fracture
-from .damage import DamageField, converged_reason
+from .damage import DamageField, converged_reason, forget_failed_factorisation
 from .lubrication import Fluid, Leakoff, ReynoldsFlow
 from .metrics import PointSampler
 from .poroelasticity import Poroelasticity, StepReport
@@ -1148,9 +1148,14 @@ class HydraulicFracture(Poroelasticity):
                 reason = self._snes.getConvergedReason()
                 its += self._snes.getIterationNumber()
                 linear += self._snes.getLinearSolveIterations()
-                relaxation = larger_mumps_workspace(self._snes.getKSP()) if reason == \
-                    PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE else None
+                failed_linear = reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
+                relaxation = larger_mumps_workspace(self._snes.getKSP()) if failed_linear \
+                    else None
                 if relaxation is None:
+                    # a failed factorisation kept would fail the next line search's solves,
+                    # and the cut-back step's, too
+                    mumps_error = forget_failed_factorisation(self._snes.getKSP()) \
+                        if failed_linear else None
                     break
                 self.mumps_relaxation = relaxation  # kept for the rest of the run
                 self._create_snes()
@@ -1166,6 +1171,8 @@ class HydraulicFracture(Poroelasticity):
                 ksp_reason = self._snes.getKSP().getConvergedReason()
                 linear_failure = (", the linear solver failed: "
                                   f"{converged_reason(ksp_reason, PETSc.KSP.ConvergedReason)}")
+                if mumps_error is not None:
+                    linear_failure += f", MUMPS INFOG(1) = {mumps_error}"
             raise RuntimeError(f"the (u, p_m, p_f) Newton did not converge ("
                                f"{converged_reason(reason)}, residual "
                                f"{self._snes.getFunctionNorm():.3e}, line searches "

@@ -57,6 +57,28 @@ def converged_reason(reason: int, reasons=PETSc.SNES.ConvergedReason) -> str:
     return f"{names.get(reason, 'unknown reason')} ({reason})"
 
 
+def forget_failed_factorisation(ksp: PETSc.KSP) -> int | None:
+    """If the MUMPS LU factorisation of ``ksp``'s preconditioner failed, drop it and return
+    MUMPS's error, INFOG(1) < 0; None for any other outcome or solver.
+
+    PETSc skips the numeric factorisation of a MUMPS factor whose last phase failed until it
+    is analysed again, so every later solve with that solver would fail (MUMPS error −3: a
+    solve with no factorisation), the solves of a cut-back step included. After the reset
+    (PCReset) the next set-up analyses the matrix afresh; it drops the operators too: set
+    them again (a SNES does at each Newton iteration)."""
+    pc = ksp.getPC()
+    if pc.getType() != PETSc.PC.Type.LU or pc.getFactorSolverType() != "mumps":
+        return None
+    try:
+        error = pc.getFactorMatrix().getMumpsInfog(1)
+    except PETSc.Error:  # not set up: no factor matrix
+        return None
+    if error >= 0:
+        return None
+    pc.reset()
+    return error
+
+
 def plane_strain_modulus(young_modulus: float, poisson_ratio: float) -> float:
     """E' = E / (1 − ν²) (Pa)."""
     return young_modulus / (1 - poisson_ratio**2)
@@ -230,6 +252,7 @@ class DamageField:
         snes = self.problem.solver
         reason = snes.getConvergedReason()
         if reason < 0:  # a RuntimeError: the time step is cut back
+            forget_failed_factorisation(snes.getKSP())
             raise RuntimeError(f"the damage solve (bound-constrained Newton, "
                                f"{snes.getType()}) did not converge: {converged_reason(reason)} "
                                f"after {snes.getIterationNumber()} iterations, residual "

@@ -585,6 +585,10 @@ class Poroelasticity:
         self._ksp.solve(rhs, self._solution)
         reason = self._ksp.getConvergedReason()
         if reason < 0:
+            from .damage import forget_failed_factorisation
+
+            if forget_failed_factorisation(self._ksp):
+                self._matrix_key = None  # set the operators again at the next assembly
             raise RuntimeError(f"linear solver diverged (PETSc reason {reason})")
         return max(1, self._ksp.getIterationNumber())
 

@@ -464,3 +464,53 @@ def test_mumps_short_of_workspace_is_given_more():
     assert residual.norm() < 1e-8 * b.norm()
     ksp.getPC().setType("jacobi")
     assert coupling.larger_mumps_workspace(ksp) is None
+
+
+@pytest.mark.serial
+def test_a_failed_factorisation_does_not_fail_the_next_solves():
+    """PETSc skips the numeric factorisation of a MUMPS factor whose last one failed, so a
+    Newton solver whose LU failed once (a singular Jacobian) fails every later solve, those of
+    a cut-back step included (MUMPS error −3: no factorisation; an M-vertex trial's step so
+    failed at every Δt). damage.forget_failed_factorisation, which the monolithic, Biot and
+    damage solves call on a failed linear solve, drops the factor: the next solve, from a
+    start where the Jacobian is regular, converges, where without it it fails."""
+    from petsc4py import PETSc
+
+    from hfcoupled.damage import forget_failed_factorisation
+
+    def residual(snes, x, f):  # x² − 1 = 0: J = diag(2x), singular at x = 0
+        f.setArray(x.getArray(readonly=True) ** 2 - 1.0)
+
+    def jacobian(snes, x, matrix, preconditioner):
+        for i, value in enumerate(x.getArray(readonly=True)):
+            matrix.setValue(i, i, 2.0 * value)
+        matrix.assemble()
+
+    def second_solve(forget: bool):
+        matrix = PETSc.Mat().createAIJ((4, 4), nnz=1, comm=MPI.COMM_SELF)
+        matrix.setUp()
+        snes = PETSc.SNES().create(MPI.COMM_SELF)
+        f = matrix.createVecLeft()
+        snes.setFunction(residual, f)
+        snes.setJacobian(jacobian, matrix, matrix)
+        snes.getKSP().setType("preonly")
+        snes.getKSP().getPC().setType("lu")
+        snes.getKSP().getPC().setFactorSolverType("mumps")
+        x = f.duplicate()
+        x.set(0.0)
+        snes.solve(None, x)
+        assert snes.getConvergedReason() == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
+        if forget:
+            assert forget_failed_factorisation(snes.getKSP()) == -10  # numerically singular
+            assert forget_failed_factorisation(snes.getKSP()) is None  # nothing left to drop
+        x.set(0.5)
+        try:
+            snes.solve(None, x)
+        except PETSc.Error:
+            return None
+        return snes.getConvergedReason(), x.getArray().copy()
+
+    assert second_solve(forget=False) is None
+    reason, solution = second_solve(forget=True)
+    assert reason > 0
+    assert np.allclose(solution, 1.0, rtol=1e-10)
