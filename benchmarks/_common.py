@@ -183,7 +183,8 @@ def machine() -> dict:
     except OSError:
         load = None
     return {"date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-            "git": source_version(),
+            "git": {**STARTED_WITH, **({"package_changed_during_run": True}
+                                        if package_digest() != STARTED_PACKAGE else {})},
             "nproc": nproc, "cpu": cpu, "python": platform.python_version(),
             "platform": platform.platform(), "load_average_1_5_15min": load}
 
@@ -198,6 +199,21 @@ def source_version() -> dict:
             return ""
     return {"commit": git("rev-parse", "--short", "HEAD") or "unknown",
             "package_modified": bool(git("status", "--porcelain", "--", "hfcoupled"))}
+
+
+def package_digest() -> str:
+    """A hash of hfcoupled/'s source."""
+    digest = hashlib.sha256()
+    for path in sorted((ROOT / "hfcoupled").glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:24]
+
+
+#: the code the runs start with: read when a benchmark starts, not when it ends (a commit
+#: made while it runs is not the code its workers imported)
+STARTED_WITH = source_version()
+STARTED_PACKAGE = package_digest()
 
 
 def busy_cores(seconds: float = 3.0) -> float | None:

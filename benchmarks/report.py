@@ -83,7 +83,9 @@ def code(m: dict) -> str:
     g = m.get("git")
     if not g:
         return ""
-    return f" (git {g['commit']}{' + uncommitted changes in hfcoupled/' if g['package_modified'] else ''})"
+    changed = "; hfcoupled/ changed while it ran" if g.get("package_changed_during_run") else ""
+    return (f" (git {g['commit']}"
+            f"{' + uncommitted changes in hfcoupled/' if g['package_modified'] else ''}{changed})")
 
 
 def measured(res: dict) -> str:

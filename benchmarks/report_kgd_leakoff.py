@@ -109,7 +109,9 @@ def validation_section(res) -> str:
         "must be to lose the injected fluid. The largest errors are peaks of the tip's "
         "stick-slip: " + peaks + ". On the 2 m × 4 m half plane the 1 cm run was 3.4 % off at "
         "most, +1.8 % on average (by hand, git 81852db): which of the larger plane and its new "
-        "mesh moves it is not measured. Open: the 1 cm run's peak, and the leak the limiter "
+        "mesh moves it is not measured. The 1 cm run's largest error was 6.4 % (at t = 57 s) "
+        "before Γ_h's tips were mended for the K vertex (git 84b0345, ea3b1a6: its tips "
+        "smoothed, its dead ends pruned); the 5 mm run's 4.8 %. Open: the leak the limiter "
         "removes.\n")
     out.append(measured(res))
     return "\n".join(out)
