@@ -302,16 +302,23 @@ class Poroelasticity:
                            f"{SPLIT_SOLVES} Newton solves")
 
     def driving_energy(self):
-        """ψ⁺ at the total strain (J/m³): the energy damage releases."""
+        """⟨ψ⁺⟩₊ at the total strain (J/m³): the energy damage releases.
+
+        The volumetric-deviatoric split's ψ⁺ = K/2 (⟨tr ε⟩₊² − γ* ⟨tr ε⟩₋²) + G |dev ε|² is
+        negative under a volumetric compression that outweighs the shear (γ* > 0), and then
+        g(d) ψ⁺ is concave in d: a damage solve on a band the fluid's suction compresses
+        failed so (50 Newton iterations). Where ψ⁺ < 0 its derivative would lower d, which
+        irreversibility forbids anyway; its positive part keeps d's energy convex."""
         from .damage import strain_energy_split
 
         m, r = self.damage_model, self.rock
         u, _ = ufl.split(self.state)
         if self.tension is not None:
-            return self._frozen_split_energy(self.total_strain(u))[0]
-        positive, _ = strain_energy_split(self.total_strain(u), self.young_modulus,
-                                          r.poisson_ratio, m.split, m.compression_factor)
-        return positive
+            positive = self._frozen_split_energy(self.total_strain(u))[0]
+        else:
+            positive, _ = strain_energy_split(self.total_strain(u), self.young_modulus,
+                                              r.poisson_ratio, m.split, m.compression_factor)
+        return ufl.max_value(positive, 0.0)
 
     def crack_pressure_work(self):
         """p u·∇d (J/m³), whose integral is minus the work of the crack pressure on the opening.

@@ -136,6 +136,46 @@ def test_compression_factor_sets_the_uniaxial_compressive_strength(nu):
     assert psi_plus == pytest.approx((1 - nu**2) / 2, rel=1e-12)
 
 
+@pytest.mark.parametrize("split_active_set", [False, True])
+def test_damage_is_driven_by_the_positive_part_of_psi_plus(split_active_set):
+    """Under an equibiaxial compression the star-convex ψ⁺ = −γ* K/2 tr² ε + G |dev ε|² is
+    negative (γ* > 0), which makes g(d) ψ⁺ concave in d; the damage solve is driven by
+    ⟨ψ⁺⟩₊: zero there, ψ⁺ itself in tension."""
+    import ufl
+    from dolfinx import fem
+
+    from hfcoupled.simulation import build_problem
+
+    table = {"domain": {"width": WIDTH, "height": HEIGHT, "mesh_size": 0.01,
+                        "structured": True},
+             "rock": {"young_modulus": E, "poisson_ratio": NU, "biot_coefficient": 0.0,
+                      "tensile_strength": T, "critical_energy_release_rate": GC},
+             "damage": {"model": "local"}, "solver": {"split_active_set": split_active_set},
+             "boundary": {"left": {"mechanical": "roller"}, "bottom": {"mechanical": "roller"}}}
+    problem, _ = build_problem(config.from_dict(table))
+    gamma = problem.damage_model.compression_factor
+    K, G = E / (3 * (1 - 2 * NU)), E / (2 * (1 + NU))
+    space = problem.state.function_space.sub(0).collapse()[0]
+    mesh = space.mesh
+    area = mesh.comm.allreduce(fem.assemble_scalar(fem.form(1.0 * ufl.dx(domain=mesh))))
+
+    def mean_driving_energy(strain):  # u = strain · x, a uniform strain
+        displacement = fem.Function(space)
+        displacement.interpolate(lambda x: np.stack([strain[0] * x[0], strain[1] * x[1]]))
+        problem.state.sub(0).interpolate(displacement)
+        if problem.tension is not None:
+            problem.update_tension(np.zeros_like(problem.tension.x.array))
+        local = fem.assemble_scalar(fem.form(problem.driving_energy() * ufl.dx))
+        return mesh.comm.allreduce(local) / area
+
+    e = 1e-4
+    psi_plus = -gamma * K / 2 * (2 * e) ** 2 + G * (2 * e**2 - (2 * e) ** 2 / 3)
+    assert gamma > 0 and psi_plus < 0  # the split's own ψ⁺ in equibiaxial compression
+    assert mean_driving_energy((-e, -e)) == pytest.approx(0.0, abs=1e-12 * abs(psi_plus))
+    tension = K / 2 * e**2 + G * (e**2 - e**2 / 3)  # uniaxial strain e along x
+    assert mean_driving_energy((e, 0.0)) == pytest.approx(tension, rel=1e-10)
+
+
 @pytest.mark.serial
 def test_length_scale_and_peak_stress_are_inverse():
     for model in damage.MODELS:
