@@ -594,7 +594,7 @@ class Poroelasticity:
         if reason < 0:
             from .damage import forget_failed_factorisation
 
-            if forget_failed_factorisation(self._ksp):
+            if forget_failed_factorisation(self._ksp) is not None:
                 self._matrix_key = None  # set the operators again at the next assembly
             raise RuntimeError(f"linear solver diverged (PETSc reason {reason})")
         return max(1, self._ksp.getIterationNumber())
