@@ -395,9 +395,14 @@ def validation_section(res) -> str:
         "isolated volume constraint through the band's compliance, on which the full Newton "
         "step overshoots. Later in the same step, after Γ_h grew, converged solves had a vertex "
         "within 2 cm of the tip at +7 to +8 MPa against 3.7 MPa at the well (not explained). "
-        "Not tried yet: bounding the "
-        "fracture-pressure update per Newton iteration, or a fluid lag (p_f bounded below, "
-        "with the tip's unfilled part at that bound). "
+        "Bounding the update does not help "
+        "(by hand: the Newton step scaled so that no vertex's p_f moves by more than half the "
+        "largest |p_f|, a line-search pre-check, from the same checkpoint): the tip's "
+        "pressures still reached 27–68 MPa within step 13, its apertures turned negative "
+        "again, and six Newton solves ran to their limit, the last stagnating with Newton "
+        "directions of 5e12 Pa at the tip (a nearly singular Jacobian there), scaled to "
+        "nothing; not committed. Not tried: a fluid lag (p_f bounded below, the tip's "
+        "unfilled part at that bound), which is what a real fracture has there. "
         "Carter leak-off has its own section below.\n")
     out.append(measured(res))
     return "\n".join(out)
