@@ -377,7 +377,7 @@ def validation_section(res) -> str:
         "test_hydraulic.py: a SNES whose Jacobian was singular once fails its next solve "
         "without it). And since git addbd68 damage is driven by ⟨ψ⁺⟩₊ (tests/test_damage.py). "
         "The trial rerun so (by hand, 1 rank, git 16ba139 with the clip; the case is the one "
-        "above, its 83k dofs on a 64 m × 128 m half plane with the band refined to x = 4.2 m): "
+        "above, now benchmarks/cases/m_vertex_trial.toml, its 83k dofs on a 64 m × 128 m half plane with the band refined to x = 4.2 m): "
         "steps 0–11 as before (well pressure 3.707 MPa at t = 9.27 s; 27–204 Newton "
         "iterations and 5–32 staggered iterations per step, 1–4 min each on one core beside "
         "another job), step 12 failed at Δt = 1.43 s (line search, residual 2.4e4) and passed "
