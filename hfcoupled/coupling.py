@@ -37,7 +37,7 @@ from dolfinx import fem, geometry
 from dolfinx.fem import petsc as fem_petsc
 
 from . import fracture
-from .damage import DamageField, converged_reason, forget_failed_factorisation
+from .damage import DamageField, converged_reason, forget_failed_factorisation, mumps_factor
 from .lubrication import Fluid, Leakoff, ReynoldsFlow
 from .metrics import PointSampler
 from .poroelasticity import Poroelasticity, StepReport
@@ -248,10 +248,9 @@ def larger_mumps_workspace(ksp: PETSc.KSP) -> int | None:
     twice the one it had, at most :data:`MUMPS_MAX_RELAXATION`. None for any other outcome,
     another solver, or at the limit. (Solve again with a new factor matrix: PETSc skips the
     numeric factorisation of one whose last failed.)"""
-    pc = ksp.getPC()
-    if pc.getType() != PETSc.PC.Type.LU or pc.getFactorSolverType() != "mumps":
+    factor = mumps_factor(ksp)
+    if factor is None:
         return None
-    factor = pc.getFactorMatrix()
     relaxation = factor.getMumpsIcntl(14)
     if factor.getMumpsInfog(1) not in MUMPS_WORKSPACE_ERRORS or \
             relaxation >= MUMPS_MAX_RELAXATION:

@@ -57,6 +57,18 @@ def converged_reason(reason: int, reasons=PETSc.SNES.ConvergedReason) -> str:
     return f"{names.get(reason, 'unknown reason')} ({reason})"
 
 
+def mumps_factor(ksp: PETSc.KSP) -> PETSc.Mat | None:
+    """The MUMPS LU factor of ``ksp``'s preconditioner; None for another preconditioner or
+    before its set-up."""
+    pc = ksp.getPC()
+    if pc.getType() != PETSc.PC.Type.LU or pc.getFactorSolverType() != "mumps":
+        return None
+    try:
+        return pc.getFactorMatrix()
+    except PETSc.Error:  # not set up: no factor matrix
+        return None
+
+
 def forget_failed_factorisation(ksp: PETSc.KSP) -> int | None:
     """If the MUMPS LU factorisation of ``ksp``'s preconditioner failed, drop it and return
     MUMPS's error, INFOG(1) < 0; None for any other outcome or solver.
@@ -66,16 +78,11 @@ def forget_failed_factorisation(ksp: PETSc.KSP) -> int | None:
     solve with no factorisation), the solves of a cut-back step included. After the reset
     (PCReset) the next set-up analyses the matrix afresh; it drops the operators too: set
     them again (a SNES does at each Newton iteration)."""
-    pc = ksp.getPC()
-    if pc.getType() != PETSc.PC.Type.LU or pc.getFactorSolverType() != "mumps":
-        return None
-    try:
-        error = pc.getFactorMatrix().getMumpsInfog(1)
-    except PETSc.Error:  # not set up: no factor matrix
-        return None
+    factor = mumps_factor(ksp)
+    error = factor.getMumpsInfog(1) if factor is not None else 0
     if error >= 0:
         return None
-    pc.reset()
+    ksp.getPC().reset()
     return error
 
 
