@@ -70,10 +70,13 @@ def worker_environment(single_thread: bool) -> dict:
 def _run_key(spec: dict, launcher: list[str] | None) -> str:
     """A hash of the spec, the launcher and every source file the run depends on."""
     digest = hashlib.sha256(json.dumps([spec, launcher or []], sort_keys=True).encode())
-    sources = sorted((ROOT / "hfcoupled").glob("*.py")) + [WORKER]
-    if "case" in spec:
-        sources.append(ROOT / spec["case"])
-    for path in sources:
+    sources = [WORKER] + ([ROOT / spec["case"]] if "case" in spec else [])
+    return _hashed(digest, sorted((ROOT / "hfcoupled").glob("*.py")) + sources)
+
+
+def _hashed(digest, paths) -> str:
+    """``digest`` updated with the name and bytes of each file in ``paths``, as 24 hex digits."""
+    for path in paths:
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:24]
@@ -203,11 +206,7 @@ def source_version() -> dict:
 
 def package_digest() -> str:
     """A hash of hfcoupled/'s source."""
-    digest = hashlib.sha256()
-    for path in sorted((ROOT / "hfcoupled").glob("*.py")):
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:24]
+    return _hashed(hashlib.sha256(), sorted((ROOT / "hfcoupled").glob("*.py")))
 
 
 #: the code the runs start with: read when a benchmark starts, not when it ends (a commit
