@@ -450,6 +450,13 @@ def _keys() -> list[Key]:
           "closes the band (docs/validation.md, KGD M vertex). On the KGD demo's first 8 s: 142 Newton "
           "iterations against 247, l(t) and p_well(t) within 0.1 %. Needs damage.split = "
           "'volumetric_deviatoric'."),
+        K("solver.monitor", bool, False, "-", "true | false",
+          "Print a line per iteration of the (u, p_m, p_f) Newton (rank 0, before the "
+          "step's own line): the residual's norm by field (u, p_m, p_f), the "
+          "lubrication-mesh vertex with the largest fracture-pressure residual (position, "
+          "aperture, pressure), how many vertices have a negative aperture and the largest "
+          "pressure change of the iteration: to see which field and where a failing "
+          "step's Newton struggles. fracture.flow = 'lubrication' only."),
         # --- output
         K("output.times", list, [], "s", "array of times in (0, time.end]",
           "Times the stepper lands on exactly; fields and profiles are written there.",
@@ -712,6 +719,10 @@ def _cross_checks(case: Case) -> list[str]:
                       "(the crack profile is drawn with one ℓ; without it ℓ varies per cell)")
     if c["damage.initial_cracks"] and c["damage.model"] == "none":
         errors.append("damage.initial_cracks is not allowed with damage.model = 'none'")
+    if c["solver.monitor"] and c["fracture.flow"] != "lubrication":
+        errors.append(f"solver.monitor = true is not allowed with fracture.flow = "
+                      f"{c['fracture.flow']!r}: it reports the (u, p_m, p_f) Newton of "
+                      "fracture.flow = 'lubrication'")
     if c["solver.split_active_set"] and c["damage.model"] == "none":
         errors.append("solver.split_active_set = true is not allowed with damage.model = "
                       "'none': it acts on the damage split")
@@ -1161,6 +1172,7 @@ RESTART_MUTABLE = ("case.name", "time.end", "time.dt", "time.dt_growth", "time.d
                    "time.dt_max",
                    "output.times", "output.fields_every", "output.plots",
                    "output.checkpoint_every", "solver.linear", "solver.fracture_linear",
+                   "solver.monitor",
                    "solver.rtol", "solver.max_iterations", "solver.newton_max_iterations",
                    "damage.tolerance", "damage.max_iterations", "damage.acceleration_depth",
                    "damage.relaxation", "damage.linear_solver", "damage.max_crack_growth",

@@ -495,6 +495,7 @@ class HydraulicFracture(Poroelasticity):
         self.injected_volume = self.leaked_volume = self.initial_volume = 0.0
         self.rebuilds = 0
         self._snes = self._load = self._X = self._F = self._J = None
+        self._newton_monitor = self._monitored_pressure = None
         # MUMPS's ICNTL(14) (per cent) once a factorisation lacked workspace, else its default
         self.mumps_relaxation: int | None = None
         self._band_amg = self._damage_at_u = self._damage_at_u_expression = None
@@ -957,6 +958,57 @@ class HydraulicFracture(Poroelasticity):
         # Poroelasticity._line_search): no divergence test on ‖R‖
         snes.setDivergenceTolerance(1e300)
         self._snes = snes
+        if self._newton_monitor is not None:
+            snes.setMonitor(_weakly(self._report_newton_iteration))
+
+    @property
+    def newton_monitor(self):
+        """None, or a callable given one line of text (on every rank) per iteration of the
+        (u, p_m, p_f) Newton (:meth:`_report_newton_iteration`; config solver.monitor)."""
+        return self._newton_monitor
+
+    @newton_monitor.setter
+    def newton_monitor(self, say) -> None:
+        self._newton_monitor = say
+        if self._snes is not None:
+            self._snes.monitorCancel()
+            if say is not None:
+                self._snes.setMonitor(_weakly(self._report_newton_iteration))
+
+    def _report_newton_iteration(self, snes: PETSc.SNES, iteration: int, norm: float) -> None:
+        """Collective: the residual's norm by field (its u, p_m and p_f rows, as scaled in
+        the SNES: class docstring), the Γ_h vertex with the largest p_f residual (where,
+        its aperture and pressure at the last residual evaluation), how many vertices have
+        a negative aperture, and the largest change of p_f (Pa) in the iteration."""
+        n_state, n_flow = self._num_owned, self.gamma.num_owned
+        residual = snes.getFunction()[0].array_r
+        u_rows = self._u_dofs[self._u_dofs < n_state]
+        p_rows = self._p_dofs[self._p_dofs < n_state]
+        flow_rows = residual[n_state:]
+        norms = [np.sqrt(self.comm.allreduce(float(np.sum(part**2)))) for part in (
+            residual[u_rows], residual[p_rows], flow_rows)]
+        aperture = self.flow.aperture.x.array[:n_flow]
+        pressure = self.flow.pressure.x.array[:n_flow] + self.initial_pore_pressure
+        worst = (-1.0, None)
+        if n_flow:
+            k = int(np.argmax(np.abs(flow_rows)))
+            worst = (float(abs(flow_rows[k])), (*self.gamma.points[k], aperture[k],
+                                                pressure[k]))
+        worst = max(self.comm.allgather(worst), key=lambda item: item[0])[1]
+        negative = self.comm.allreduce(int(np.sum(aperture < 0)))
+        current = snes.getSolution().array_r[n_state:] * self.pressure_scale
+        previous, self._monitored_pressure = self._monitored_pressure, current.copy()
+        change = 0.0
+        if iteration > 0 and previous is not None and len(previous) == len(current):
+            change = float(np.abs(current - previous).max()) if n_flow else 0.0
+        change = self.comm.allreduce(change, op=MPI.MAX)
+        text = (f"    Newton {iteration:3d}: |R| {norm:.3e} (u {norms[0]:.3e}, p_m "
+                f"{norms[1]:.3e}, p_f {norms[2]:.3e})")
+        if worst is not None:
+            text += (f"; largest p_f residual at ({worst[0]:.4f}, {worst[1]:.4f}) m, w "
+                     f"{worst[2]:.3e} m, p_f {worst[3]:.4e} Pa")
+        text += f"; w < 0 at {negative} vertices; p_f changed by {change:.3e} Pa at most"
+        self._newton_monitor(text)
 
     def _setup_fieldsplit_is(self, pc: PETSc.PC) -> None:
         """The fields of the (u, p_m, p_f) vector ``_X``, in its global numbering.

@@ -302,6 +302,8 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
     loaded = [s for s, c in problem.sides.items() if c.mechanical == "traction"]
     columns += [(f"normal_stress_{side}", "Pa") for side in loaded]
     hydraulic = isinstance(problem, coupling.HydraulicFracture)
+    if hydraulic and case["solver.monitor"]:
+        problem.newton_monitor = say
     uniform_crack_pressure = problem.has_crack_pressure and not hydraulic
     if uniform_crack_pressure:
         columns.append(("crack_pressure", "Pa"))

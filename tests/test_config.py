@@ -595,6 +595,9 @@ def test_bad_damage_parameters(patch, fragments):
     ({"damage": {"split": "spectral"}, "solver": {"split_active_set": True}},
      ["solver.split_active_set = true is not allowed with damage.split = 'spectral'",
       "it needs 'volumetric_deviatoric'"]),
+    ({"solver": {"monitor": True}},
+     ["solver.monitor = true is not allowed with fracture.flow = 'none'",
+      "fracture.flow = 'lubrication'"]),
 ])
 def test_damage_cross_checks(patch, fragments):
     message = error_of(merged(DAMAGED, patch))

@@ -8,6 +8,7 @@ KGD benchmarks — and the files a run writes of Γ_h (JSON, VTU, PVD).
 
 import json
 import math
+import re
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -370,6 +371,40 @@ def test_viscous_injection_into_a_closed_crack_keeps_a_smooth_pressure():
     second = np.abs(p[1:-1] - (p[:-2] + p[2:]) / 2)
     away = np.abs(x[1:-1]) > 2.5 * H                   # beyond the well's neighbours
     assert second[away].max() < 0.05 * rise
+
+
+def test_newton_monitor_splits_the_residual_by_field(capsys):
+    """solver.monitor: rank 0 prints one line per iteration of the (u, p_m, p_f) Newton, as
+    many as the time series counts, whose field norms make up the whole residual's (so the
+    u, p_m and p_f rows partition the monolithic vector) and whose worst vertex is on Γ_h."""
+    table = plate(solver__monitor=True)
+    result = hfcoupled.run(config.from_dict(table), quiet=False)
+    printed = capsys.readouterr().out
+    if MPI.COMM_WORLD.rank != 0:
+        assert printed == ""
+        return
+    pattern = re.compile(
+        r"^    Newton +(\d+): \|R\| (\S+) \(u (\S+), p_m (\S+), p_f (\S+)\); largest p_f "
+        r"residual at \((\S+), (\S+)\) m, w (\S+) m, p_f (\S+) Pa; w < 0 at (\d+) vertices; "
+        r"p_f changed by (\S+) Pa at most$")
+    lines = [pattern.match(line) for line in printed.splitlines()
+             if line.startswith("    Newton")]
+    assert lines and all(lines)
+    ts = result.timeseries
+    assert (ts.column("cutbacks") == 0).all()
+    iterations = [int(m[1]) for m in lines]
+    assert sum(1 for i in iterations if i > 0) == ts.column("newton_iterations")[1:].sum()
+    assert iterations.count(0) >= len(ts.column("time")) - 1   # a solve or more per step
+    for m in lines:
+        total, u, p_m, p_f = (float(m[k]) for k in range(2, 6))
+        assert math.hypot(u, p_m, p_f) == pytest.approx(total, rel=2e-3)  # 4 digits each
+        if int(m[1]) == 0:
+            assert float(m[11]) == 0.0
+    points = np.array(result.fracture["vertices"])
+    for m in lines:
+        where = np.array([float(m[6]), float(m[7])])
+        # on Γ_h: printed to 0.1 mm, and its vertices move a little between steps (smoothing)
+        assert np.linalg.norm(points - where, axis=1).min() < 0.1 * H
 
 
 def test_a_grown_fracture_is_broken_through_behind_its_tips():
