@@ -369,7 +369,18 @@ def validation_section(res) -> str:
         "at the bound in some solves, but step 13 ran 300 staggered solves in 20 min and "
         "then diverged the other way, a vertex 1 cm behind the tip at +200 MPa and residuals "
         "up to 1.4e10 with five negative apertures. So the overshoot is not the suction's "
-        "alone, and a lower bound does not tame it.\n\n"
+        "alone, and a lower bound does not tame it.\n"
+        "- *A conducting tip edge.* With the tip edge's mobility that of its inner vertex "
+        "(not tapered to 0 at the tip; git 6546ade + a one-line patch, from the same "
+        "checkpoint, 1 rank): the Newton solves of step 13 converge, 1–2 iterations in 309 "
+        "of 381 and at most 21, so the isolated tip vertex was what the Newton stumbled on; "
+        "but the staggered iterations do not: after 381 solves (about 15 min) step 13 had "
+        "not ended, each damage update left a displacement residual of 5e6 (median, up to "
+        "2e9) for the next solve, and the converged solves' largest-residual vertex, near "
+        "the tip, swung between −18 and +47 MPa (3.7 MPa at the well): fluid trapped at the "
+        "tip, squeezed and pulled as the band's tip changes between the iterations. So "
+        "the next blocker is the alternation of d with a viscous, nearly incompressible "
+        "tip, not the Newton.\n\n"
         "Carter leak-off has its own section below.\n")
     out.append(measured(res))
     return "\n".join(out)
