@@ -302,7 +302,7 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
     loaded = [s for s, c in problem.sides.items() if c.mechanical == "traction"]
     columns += [(f"normal_stress_{side}", "Pa") for side in loaded]
     hydraulic = isinstance(problem, coupling.HydraulicFracture)
-    if hydraulic and case["solver.monitor"]:
+    if hydraulic and case["solver.monitor"] and not quiet:  # (collective: every rank)
         problem.newton_monitor = say
     uniform_crack_pressure = problem.has_crack_pressure and not hydraulic
     if uniform_crack_pressure:
