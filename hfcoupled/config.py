@@ -455,8 +455,9 @@ def _keys() -> list[Key]:
           "step's own line): the residual's norm by field (u, p_m, p_f), the "
           "lubrication-mesh vertex with the largest fracture-pressure residual (position, "
           "aperture, pressure), how many vertices have a negative aperture and the largest "
-          "pressure change of the iteration: to see which field and where a failing "
-          "step's Newton struggles. fracture.flow = 'lubrication' only."),
+          "pressure change of the iteration; and a line per staggered iteration with its "
+          "max |Δd|: to see which field and where a failing step struggles. "
+          "fracture.flow = 'lubrication' only."),
         # --- output
         K("output.times", list, [], "s", "array of times in (0, time.end]",
           "Times the stepper lands on exactly; fields and profiles are written there.",

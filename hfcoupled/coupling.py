@@ -265,8 +265,11 @@ class CrackGrowthExceeded(RuntimeError):
 def staggered(problem: Poroelasticity, field: DamageField | None, solve, tolerance: float,
               max_iterations: int, stop_crack_length: float = 0.0,
               max_growth: float = 0.0, acceleration_depth: int = 0,
-              relaxation: float = 1.0) -> StepReport:
+              relaxation: float = 1.0, monitor=None) -> StepReport:
     """Run ``solve()`` (one of problem.apply_load / problem.step(dt)) and the damage loop.
+
+    ``monitor``: None, or a callable given one line of text (on every rank) per staggered
+    iteration: its max |Δd| and whether Γ_h was rebuilt or moved (config solver.monitor).
 
     With ``relaxation`` ω < 1 (and no acceleration) each damage iterate moves only ω of the
     way to the damage solve's result, d ← d + ω (G(d) − d): a fixed-point map whose slope is
@@ -296,6 +299,10 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
         report.damage_iterations += field.solve()
         report.staggered_iterations += 1
         change = field.max_change(previous)
+        if monitor is not None:
+            rebuilt = f", Γ_h rebuilt or moved {updates} times" if updates else ""
+            monitor(f"  staggered {on_this_fracture:3d}: max |Δd| {change:.3e} (tolerance "
+                    f"{tolerance:.1e}){rebuilt}")
         if change <= tolerance:
             if change > 0:
                 report.add(problem.resolve())
@@ -495,7 +502,7 @@ class HydraulicFracture(Poroelasticity):
         self.injected_volume = self.leaked_volume = self.initial_volume = 0.0
         self.rebuilds = 0
         self._snes = self._load = self._X = self._F = self._J = None
-        self._newton_monitor = self._monitored_pressure = None
+        self._solver_monitor = self._monitored_pressure = None
         # MUMPS's ICNTL(14) (per cent) once a factorisation lacked workspace, else its default
         self.mumps_relaxation: int | None = None
         self._band_amg = self._damage_at_u = self._damage_at_u_expression = None
@@ -958,18 +965,19 @@ class HydraulicFracture(Poroelasticity):
         # Poroelasticity._line_search): no divergence test on ‖R‖
         snes.setDivergenceTolerance(1e300)
         self._snes = snes
-        if self._newton_monitor is not None:
+        if self._solver_monitor is not None:
             snes.setMonitor(_weakly(self._report_newton_iteration))
 
     @property
-    def newton_monitor(self):
+    def solver_monitor(self):
         """None, or a callable given one line of text (on every rank) per iteration of the
-        (u, p_m, p_f) Newton (:meth:`_report_newton_iteration`; config solver.monitor)."""
-        return self._newton_monitor
+        (u, p_m, p_f) Newton (:meth:`_report_newton_iteration`) and, through the simulation's
+        :func:`staggered`, per staggered iteration (config solver.monitor)."""
+        return self._solver_monitor
 
-    @newton_monitor.setter
-    def newton_monitor(self, say) -> None:
-        self._newton_monitor = say
+    @solver_monitor.setter
+    def solver_monitor(self, say) -> None:
+        self._solver_monitor = say
         if self._snes is not None:
             self._snes.monitorCancel()
             if say is not None:
@@ -1008,7 +1016,7 @@ class HydraulicFracture(Poroelasticity):
             text += (f"; largest p_f residual at ({worst[0]:.4f}, {worst[1]:.4f}) m, w "
                      f"{worst[2]:.3e} m, p_f {worst[3]:.4e} Pa")
         text += f"; w < 0 at {negative} vertices; p_f changed by {change:.3e} Pa at most"
-        self._newton_monitor(text)
+        self._solver_monitor(text)
 
     def _setup_fieldsplit_is(self, pc: PETSc.PC) -> None:
         """The fields of the (u, p_m, p_f) vector ``_X``, in its global numbering.

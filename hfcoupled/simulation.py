@@ -303,7 +303,7 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
     columns += [(f"normal_stress_{side}", "Pa") for side in loaded]
     hydraulic = isinstance(problem, coupling.HydraulicFracture)
     if hydraulic and case["solver.monitor"] and not quiet:  # (collective: every rank)
-        problem.newton_monitor = say
+        problem.solver_monitor = say
     uniform_crack_pressure = problem.has_crack_pressure and not hydraulic
     if uniform_crack_pressure:
         columns.append(("crack_pressure", "Pa"))
@@ -398,7 +398,8 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
         return coupling.staggered(problem, field, call, case["damage.tolerance"],
                                   case["damage.max_iterations"], stop_length, max_growth,
                                   case["damage.acceleration_depth"],
-                                  case["damage.relaxation"])
+                                  case["damage.relaxation"], problem.solver_monitor
+                                  if hydraulic else None)
 
     def reached_stop(report) -> bool:
         return report.stopped or (stop_length > 0 and table.column("crack_length")[-1]

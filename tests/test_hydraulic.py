@@ -373,10 +373,12 @@ def test_viscous_injection_into_a_closed_crack_keeps_a_smooth_pressure():
     assert second[away].max() < 0.05 * rise
 
 
-def test_newton_monitor_splits_the_residual_by_field(capsys):
+def test_solver_monitor_splits_the_residual_by_field(capsys):
     """solver.monitor: rank 0 prints one line per iteration of the (u, p_m, p_f) Newton, as
     many as the time series counts, whose field norms make up the whole residual's (so the
-    u, p_m and p_f rows partition the monolithic vector) and whose worst vertex is on Γ_h."""
+    u, p_m and p_f rows partition the monolithic vector) and whose worst vertex is on Γ_h;
+    and one per staggered iteration, as many as the time series counts, each step's last
+    within damage.tolerance."""
     table = plate(solver__monitor=True)
     result = hfcoupled.run(config.from_dict(table), quiet=False)
     printed = capsys.readouterr().out
@@ -400,6 +402,11 @@ def test_newton_monitor_splits_the_residual_by_field(capsys):
         assert math.hypot(u, p_m, p_f) == pytest.approx(total, rel=2e-3)  # 4 digits each
         if int(m[1]) == 0:
             assert float(m[11]) == 0.0
+    staggered = [float(m[1]) for m in re.finditer(
+        r"^  staggered +\d+: max \|Δd\| (\S+) \(tolerance", printed, re.MULTILINE)]
+    assert len(staggered) == ts.column("staggered_iterations").sum() > 0
+    ends = np.cumsum(ts.column("staggered_iterations")).astype(int) - 1
+    assert all(staggered[k] <= 1e-4 for k in ends)   # damage.tolerance's default
     points = np.array(result.fracture["vertices"])
     for m in lines:
         where = np.array([float(m[6]), float(m[7])])
