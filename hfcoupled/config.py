@@ -28,6 +28,8 @@ DAMAGE_MODELS = ("none", "local", "nonlocal")
 DAMAGE_KERNELS = ("constant", "conical", "cubic")
 DAMAGE_FUNCTIONALS = ("AT1", "AT2")
 DAMAGE_SPLITS = ("volumetric_deviatoric", "spectral")
+#: damage.staggering: alternate minimisation to convergence, or one damage solve per step
+STAGGERINGS = ("iterated", "one_pass")
 #: heterogeneous properties; the i-th of them is drawn with seed heterogeneity.seed + i
 HETEROGENEOUS_FIELDS = ("G_c", "T", "E")
 HYDRAULIC_CONDITIONS = ("no_flow", "drained")
@@ -210,6 +212,16 @@ def _keys() -> list[Key]:
           _positive, derived=lambda c: c["damage.length_scale"]),
         K("damage.residual_stiffness", float, 1e-6, "-", "0 <= value < 0.1",
           "k_res in g(d) = (1 − d)² + k_res.", lambda v: 0 <= v < 0.1),
+        K("damage.staggering", str, "iterated", "-", " | ".join(STAGGERINGS),
+          "How each step couples d to (u, p_m[, p_f]). iterated: alternate minimisation, "
+          "the staggered iterations run until max |Δd| < damage.tolerance. one_pass: one "
+          "damage solve per step from the (u, p_m[, p_f]) of the step's starting damage, "
+          "then (u, p_m[, p_f]) once more with the new d (so each step still ends in "
+          "equilibrium with its damage); the damage lags the load by up to a step, a "
+          "first-order splitting error in Δt: keep the steps small (time.dt_max, "
+          "damage.max_crack_growth) and check a run at half the step. For fractures whose "
+          "staggered iterations do not converge: a viscous fluid's tip (docs: "
+          "hfcoupled/coupling.py).", choices=STAGGERINGS),
         K("damage.tolerance", float, 1e-4, "-", "0 < value < 1",
           "Staggered iterations stop when max |Δd| falls below this.", lambda v: 0 < v < 1),
         K("damage.max_iterations", int, 200, "-", ">= 1",
@@ -226,7 +238,8 @@ def _keys() -> list[Key]:
           "opens them more and drops their pressure, and the plain iterations can cycle "
           "with period 2 (seen in a KGD trial: d 0.23 ↔ 0.69 at the tip, without end).",
           lambda v: 0 <= v <= 10,
-          derived=lambda c: 2 if c["fracture.flow"] == "lubrication" else 0),
+          derived=lambda c: 2 if c["fracture.flow"] == "lubrication"
+          and c["damage.staggering"] == "iterated" else 0),
         K("damage.relaxation", float, 1.0, "-", "0 < value <= 1",
           "ω of the plain staggered iterations (damage.acceleration_depth = 0): each damage "
           "iterate moves ω of the way to the damage solve's result. 1: alternate "
@@ -720,6 +733,15 @@ def _cross_checks(case: Case) -> list[str]:
                       "(the crack profile is drawn with one ℓ; without it ℓ varies per cell)")
     if c["damage.initial_cracks"] and c["damage.model"] == "none":
         errors.append("damage.initial_cracks is not allowed with damage.model = 'none'")
+    if c["damage.staggering"] == "one_pass":
+        for name, plain in (("damage.acceleration_depth", 0), ("damage.relaxation", 1.0)):
+            if c[name] != plain:
+                errors.append(f"{name} = {c[name]!r} is not allowed with damage.staggering = "
+                              f"'one_pass' (allowed: {plain!r}): it acts on the staggered "
+                              "iterations, which one_pass does not run")
+        if c["damage.model"] == "none":
+            errors.append("damage.staggering = 'one_pass' is not allowed with damage.model = "
+                          "'none': it stages the damage solve")
     if c["solver.monitor"] and c["fracture.flow"] != "lubrication":
         errors.append(f"solver.monitor = true is not allowed with fracture.flow = "
                       f"{c['fracture.flow']!r}: it reports the (u, p_m, p_f) Newton of "
@@ -1175,7 +1197,8 @@ RESTART_MUTABLE = ("case.name", "time.end", "time.dt", "time.dt_growth", "time.d
                    "output.checkpoint_every", "solver.linear", "solver.fracture_linear",
                    "solver.monitor",
                    "solver.rtol", "solver.max_iterations", "solver.newton_max_iterations",
-                   "damage.tolerance", "damage.max_iterations", "damage.acceleration_depth",
+                   "damage.staggering", "damage.tolerance", "damage.max_iterations",
+                   "damage.acceleration_depth",
                    "damage.relaxation", "damage.linear_solver", "damage.max_crack_growth",
                    "damage.stop_crack_length")
 

@@ -11,6 +11,9 @@ A fluid-driven fracture (:class:`HydraulicFracture`) rebuilds its lubrication me
 the converged damage has grown its ridge, and the iterations go on from there until Γ_h stays
 the same: the step ends with its fluid in the fracture its damage describes.
 
+With damage.staggering = "one_pass" a step makes one pass instead: the damage solved once from
+the step's (u, p_m[, p_f]), Γ_h updated, (u, p_m[, p_f]) solved again (:func:`_one_pass`).
+
 The iteration is a fixed point d ← G(d) (mechanics, then damage) that converges linearly, slowly
 where a crack tip's process zone is evolving. With ``acceleration_depth`` m > 0 it is Anderson-
 accelerated (Walker & Ni 2011; for phase-field fracture Storvik, Both, Sargado, Nordbotten &
@@ -265,8 +268,12 @@ class CrackGrowthExceeded(RuntimeError):
 def staggered(problem: Poroelasticity, field: DamageField | None, solve, tolerance: float,
               max_iterations: int, stop_crack_length: float = 0.0,
               max_growth: float = 0.0, acceleration_depth: int = 0,
-              relaxation: float = 1.0, monitor=None) -> StepReport:
+              relaxation: float = 1.0, monitor=None, one_pass: bool = False) -> StepReport:
     """Run ``solve()`` (one of problem.apply_load / problem.step(dt)) and the damage loop.
+
+    With ``one_pass`` (config damage.staggering = "one_pass") the loop is a single pass
+    instead (:func:`_one_pass`); ``tolerance``, ``max_iterations``, ``acceleration_depth``
+    and ``relaxation`` then play no part.
 
     ``monitor``: None, or a callable given one line of text (on every rank) per staggered
     iteration: its max |Δd| and whether Γ_h was rebuilt or moved (config solver.monitor).
@@ -291,6 +298,8 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
     if field is None:
         return report
     start = field.crack_length() if max_growth > 0 else 0.0
+    if one_pass:
+        return _one_pass(problem, field, report, start, stop_crack_length, max_growth, monitor)
     anderson = _Anderson(field, acceleration_depth) if acceleration_depth > 0 else None
     updates, on_this_fracture = 0, 0
     while on_this_fracture < max_iterations:
@@ -338,6 +347,43 @@ def staggered(problem: Poroelasticity, field: DamageField | None, solve, toleran
     raise RuntimeError(f"staggered (u, p_m) ↔ d iterations did not converge in {max_iterations} "
                        f"iterations{' on this Γ_h' if updates else ''} (last max |Δd| = "
                        f"{change:.3e} > damage.tolerance = {tolerance:.3e})")
+
+
+def _one_pass(problem: Poroelasticity, field: DamageField, report: StepReport, start: float,
+              stop_crack_length: float, max_growth: float, monitor) -> StepReport:
+    """The one-pass staggered step (Miehe, Hofacker & Welschinger 2010; for fluid-driven
+    fractures Heister, Wheeler & Wick 2015, whose u-problem sees an extrapolated d): ``report``
+    is the (u, p_m[, p_f]) solve with the damage of the step's start; the damage is solved
+    once from it, Γ_h rebuilt or moved if its ridge grew, and (u, p_m[, p_f]) solved again,
+    so that the step ends in equilibrium with its damage and with its fluid in the fracture
+    that damage describes. The damage so lags the load by up to one step: a splitting error
+    of first order in Δt, which the cap on the growth per step (``max_growth``) and the step
+    size bound, and no fixed-point iteration is left to fail to converge. (Where the
+    iterations do not converge: a viscous fluid's tip vertices hold a volume that is all but
+    fixed within the step, so every damage iterate squeezes or pulls that fluid and moves the
+    tip's pressure by tens of MPa; seen in the KGD M-vertex trial, 811 staggered solves in
+    one step without converging.)"""
+    previous = field.d.x.array.copy()
+    report.damage_iterations += field.solve()
+    report.staggered_iterations += 1
+    change = field.max_change(previous)
+    if max_growth > 0:
+        length = field.crack_length()
+        if length - start > max_growth:
+            raise CrackGrowthExceeded(f"the crack grew by {length - start:.4g} m > "
+                                      f"damage.max_crack_growth = {max_growth:g} m")
+    if change > 0:
+        report.add(problem.resolve())
+    rebuilt = problem.update_fracture()
+    if rebuilt:
+        field.break_along(problem.broken_segments(), problem.core)
+        report.add(problem.resolve())
+    if monitor is not None:
+        monitor(f"  one pass: max |Δd| {change:.3e}" + (", Γ_h rebuilt or moved" if rebuilt
+                                                       else ""))
+    field.commit()
+    report.stopped = stop_crack_length > 0 and field.crack_length() > stop_crack_length
+    return report
 
 
 class _Anderson:

@@ -399,7 +399,8 @@ def _time_loop(case, problem, field, multipliers, weak_bands, check, output, qui
                                   case["damage.max_iterations"], stop_length, max_growth,
                                   case["damage.acceleration_depth"],
                                   case["damage.relaxation"], problem.solver_monitor
-                                  if hydraulic else None)
+                                  if hydraulic else None,
+                                  case["damage.staggering"] == "one_pass")
 
     def reached_stop(report) -> bool:
         return report.stopped or (stop_length > 0 and table.column("crack_length")[-1]

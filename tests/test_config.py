@@ -598,6 +598,14 @@ def test_bad_damage_parameters(patch, fragments):
     ({"solver": {"monitor": True}},
      ["solver.monitor = true is not allowed with fracture.flow = 'none'",
       "fracture.flow = 'lubrication'"]),
+    ({"damage": {"staggering": "one_pass", "acceleration_depth": 2}},
+     ["damage.acceleration_depth = 2 is not allowed with damage.staggering = 'one_pass' "
+      "(allowed: 0)"]),
+    ({"damage": {"staggering": "one_pass", "relaxation": 0.5}},
+     ["damage.relaxation = 0.5 is not allowed with damage.staggering = 'one_pass' "
+      "(allowed: 1.0)"]),
+    ({"damage": {"staggering": "alternate"}},
+     ["damage.staggering = 'alternate'", "iterated, one_pass"]),
 ])
 def test_damage_cross_checks(patch, fragments):
     message = error_of(merged(DAMAGED, patch))
@@ -633,6 +641,14 @@ def test_length_scale_follows_the_strength_relation():
                                                "tensile_strength": 5e6}}))
     E, nu = case["rock.young_modulus"], case["rock.poisson_ratio"]
     assert case["damage.length_scale"] == pytest.approx(3 * 100.0 * E / (1 - nu**2) / (8 * 25e12))
+
+
+def test_one_pass_staggering_drops_the_acceleration_default():
+    """Anderson acceleration (default 2 with lubrication) acts on the staggered iterations,
+    which damage.staggering = "one_pass" does not run: its default is then 0."""
+    case = config.load(DEMOS / "kgd.toml", ["damage.staggering=one_pass"])
+    assert case["damage.acceleration_depth"] == 0 and case["damage.relaxation"] == 1.0
+    assert config.load(DEMOS / "kgd.toml")["damage.acceleration_depth"] == 2
 
 
 def test_horizon_defaults_to_the_length_scale():

@@ -126,6 +126,28 @@ def test_a_carter_crack_reaches_breakdown_and_grows():
     assert leaked[-1] > 0.8 * injected[-1]                          # leak-off dominated
 
 
+def test_one_pass_staggering_converges_to_the_iterated(transition):
+    """damage.staggering = "one_pass" over the module's 20 s with Δt <= 0.5 s (the iterated
+    run takes up to 2 s): one damage solve per step, the fluid conserved, the crack growing at
+    the band's toughness (the LEFM check of the iterated run, which measures 1.023 K_eff;
+    one_pass 1.023) and ending within 1.5 % of the iterated run's l (measured 0.7 %, 1 rank;
+    with the iterated run's own steps one_pass lags: 4.2 % short, 1.155 K_eff, the splitting
+    error of first order in Δt, coupling._one_pass)."""
+    run = hfcoupled.run(config.load(DEMO, ["output.plots=false", "time.end=20",
+                                           "damage.staggering=one_pass", "time.dt_max=0.5"]),
+                        quiet=True)
+    ts, summary = run.timeseries, run.summary["verification"]
+    assert set(ts.column("staggered_iterations")[1:]) == {1}
+    assert len(ts.column("time")) > 40  # 0.5 s steps
+    assert np.abs(ts.column("mass_balance_error")).max() < 1e-3
+    length = summary["final"]["half_length"]
+    along = np.clip([x for x, _ in run.fracture["vertices"]], 0.0, length)
+    k_i = analytical.crack_stress_intensity(along, run.fracture["fracture_pressure"], length)
+    assert k_i == pytest.approx(1.70e6 * summary["toughness_factor"], rel=0.03)
+    iterated = transition.summary["verification"]["final"]["half_length"]
+    assert length == pytest.approx(iterated, rel=0.015)
+
+
 def test_split_active_set_follows_the_plain_newton(transition):
     """solver.split_active_set over the demo's first 8 s: its Newton solves with the split's
     cell states frozen reach the plain Newton's (the module's run) l(t) and p_well(t) within

@@ -108,3 +108,21 @@ def test_each_fracture_gets_a_fresh_anderson_history(monkeypatch):
                        tolerance=1e-4, max_iterations=200, acceleration_depth=2)
     assert len(made) == 3  # the step's start and two rebuilds
     assert [a.updates for a in made] == [coupling.RESTARTS + 1] * 3
+
+
+def test_one_pass_solves_the_damage_once_and_ends_on_its_fracture():
+    """damage.staggering = "one_pass": one damage solve whatever its change (this stand-in
+    never settles), then (u, p_m[, p_f]) again; Γ_h rebuilt once if the ridge grew, and solved
+    again on it; the damage committed once."""
+    for growths, solves in ((0, 2), (1, 3)):
+        damage = Damage(settle=10**6)
+        counted = []
+        problem = Problem(growths)
+        problem.resolve = lambda: counted.append(1) or StepReport(linear_iterations=1, solves=1)
+        report = coupling.staggered(problem, damage,
+                                    lambda: StepReport(linear_iterations=1, solves=1),
+                                    tolerance=1e-4, max_iterations=1, one_pass=True)
+        assert report.staggered_iterations == report.damage_iterations == 1
+        assert 1 + len(counted) == solves == report.solves
+        assert damage.commits == 1
+        assert damage.since_break == (0 if growths else 1)  # broken along the new Γ_h
