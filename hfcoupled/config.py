@@ -951,7 +951,14 @@ def _check_natural_fractures(case: "Case") -> list[str]:
     if c["damage.model"] == "none":
         errors.append("natural_fractures is not allowed with damage.model = 'none': they are "
                       "seeded in the damage field or its G_c")
-    if c["case.benchmark"] != "none":
+    if c["case.benchmark"] == "kgd":
+        if kgd_path_band(c) is None:
+            errors.append(f"natural_fractures = {fractures!r} is not allowed with "
+                          "case.benchmark = 'kgd' but as "
+                          "the crack's path: one table with seed = 'weak' whose polyline runs "
+                          "along damage.initial_cracks[0]'s line and covers it (the KGD "
+                          "solutions have a straight crack and no other flaw)")
+    elif c["case.benchmark"] != "none":
         errors.append(f"natural_fractures is not allowed with case.benchmark = "
                       f"{c['case.benchmark']!r}: the analytical solution has no natural "
                       "fracture")
@@ -1106,6 +1113,41 @@ def _kgd_checks(c: Case) -> list[str]:
                           "on the left side (one wing of a KGD fracture): it must start at "
                           "the well and run along +x")
     return errors
+
+
+def kgd_path_band(c: "Case") -> dict | None:
+    """The weak band (natural_fractures' only table, seed = 'weak') that a KGD crack runs in,
+    or None if there is no such band: its polyline lies on the line of
+    damage.initial_cracks[0] (within 1e-9 of the domain's size) and covers that crack.
+
+    It prescribes the crack's path, as the KGD solutions do (a straight crack): where the
+    band's G_c is a fraction of the rock's around it, the crack cannot leave it. (Without it
+    the M-vertex trial's crack branched at its tip under the suction the viscous fluid holds
+    there, docs/validation.md.) The crack's toughness is then the band's, sqrt(factor) ×
+    rock.fracture_toughness (:func:`kgd_toughness`)."""
+    fractures, cracks = c["natural_fractures"], c["damage.initial_cracks"]
+    if len(fractures) != 1 or len(cracks) != 1 or fractures[0].get("seed") != "weak":
+        return None
+    (x0, y0), (x1, y1) = cracks[0]["start"], cracks[0]["end"]
+    length = math.hypot(x1 - x0, y1 - y0)
+    ax, ay = (x1 - x0) / length, (y1 - y0) / length
+    tolerance = 1e-9 * max(c["domain.width"], c["domain.height"])
+    offsets = [((x - x0) * ax + (y - y0) * ay, (y - y0) * ax - (x - x0) * ay)
+               for x, y in fractures[0]["points"]]
+    if max(abs(normal) for _, normal in offsets) > tolerance:
+        return None
+    along = [s for s, _ in offsets]
+    if min(along) > tolerance or max(along) < length - tolerance:
+        return None
+    return fractures[0]
+
+
+def kgd_toughness(c: "Case") -> float:
+    """K_IC (Pa m^0.5) of the KGD crack: rock.fracture_toughness, or that of the weak band
+    it runs in (:func:`kgd_path_band`), sqrt(toughness_factor) times it."""
+    band = kgd_path_band(c)
+    factor = 1.0 if band is None else float(band["toughness_factor"])
+    return c["rock.fracture_toughness"] * factor ** 0.5
 
 
 def kgd_mirrored(c: "Case") -> bool:

@@ -501,7 +501,7 @@ class KGDVerification(Verification):
                ("inlet_net_pressure_reference", "Pa")]
 
     def __init__(self, case: Case, problem):
-        from .config import damage_mesh_size, kgd_mirrored
+        from .config import damage_mesh_size, kgd_mirrored, kgd_toughness
         from .damage import plane_strain_modulus
 
         self.case, self.problem = case, problem
@@ -512,7 +512,7 @@ class KGDVerification(Verification):
         e_prime = plane_strain_modulus(case["rock.young_modulus"], case["rock.poisson_ratio"])
         self.mesh_size = damage_mesh_size(case)
         self.toughness_factor = math.sqrt(mesh_energy_factor(case))
-        nominal = analytical.scaled_toughness(case["rock.fracture_toughness"])
+        nominal = analytical.scaled_toughness(kgd_toughness(case))
         toughness = nominal * self.toughness_factor
         self.closure = case["insitu.s_hmin"]  # isotropic (config checks): σ_n on the crack
         (x0, y0), (x1, y1) = (case["damage.initial_cracks"][0][k] for k in ("start", "end"))

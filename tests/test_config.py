@@ -934,6 +934,23 @@ def test_a_one_wing_kgd_needs_its_symmetry_line(patch, fragments):
         assert fragment in message
 
 
+def test_a_kgd_crack_may_run_in_a_weak_band_on_its_line():
+    """A weak band on the initial crack's line, covering it, prescribes the KGD crack's path;
+    the crack's toughness is then the band's, sqrt(factor) x the rock's."""
+    band = {"points": [[0.0, 0.5], [0.5, 0.5]], "seed": "weak", "toughness_factor": 0.25}
+    case = from_dict(merged(ONE_WING, {"natural_fractures": [band]}))
+    assert config.kgd_path_band(case) == band
+    assert config.kgd_toughness(case) == pytest.approx(0.5 * case["rock.fracture_toughness"])
+    assert config.kgd_path_band(from_dict(ONE_WING)) is None
+    assert config.kgd_toughness(from_dict(ONE_WING)) == from_dict(ONE_WING)[
+        "rock.fracture_toughness"]
+    for other in ({**band, "points": [[0.0, 0.51], [0.5, 0.51]]},   # off the line
+                  {**band, "points": [[0.05, 0.5], [0.5, 0.5]]},    # not covering the crack
+                  {"points": [[0.0, 0.5], [0.5, 0.5]], "seed": "damage"}):
+        message = error_of(merged(ONE_WING, {"natural_fractures": [other]}))
+        assert "is not allowed with case.benchmark = 'kgd' but as the crack's path" in message
+
+
 # ---------------------------------------------------------------------------
 # natural fractures
 # ---------------------------------------------------------------------------
