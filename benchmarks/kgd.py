@@ -88,7 +88,7 @@ def lefm_check(out: dict) -> dict:
     k = analytical.crack_stress_intensity(along, pressure, length)
     sharp = analytical.crack_centre_opening(along, pressure, length, e_prime)
     return {"half_length_m": length, "gamma_extent_m": float(along.max()), "K_I": k,
-            "K_I_over_K_eff": k / (case["rock.fracture_toughness"] * v["toughness_factor"]),
+            "K_I_over_K_eff": k / (config.kgd_toughness(case) * v["toughness_factor"]),
             "inlet_opening_over_sharp": v["final"]["inlet_opening"] / sharp}
 
 
