@@ -107,7 +107,10 @@ def run(spec: dict) -> dict:
     split = install_timers() if spec.get("timers") else None
     MPI.COMM_WORLD.barrier()
     started = time.perf_counter()
-    result = hfcoupled.run(case, quiet=True)
+    # "output": a directory (from the repository's root) that the run writes as the CLI's
+    # would, its time series and checkpoint each step (a long run shows its progress there)
+    output = ROOT / spec["output"] if spec.get("output") else None
+    result = hfcoupled.run(case, output_dir=output, overwrite=True, quiet=True)
     wall = MPI.COMM_WORLD.allreduce(time.perf_counter() - started, op=MPI.MAX)
     columns = {name: result.timeseries.column(name).tolist() for name in spec.get("columns", [])}
     out = {"name": spec.get("name", ""), "spec": spec, "overrides": overrides,

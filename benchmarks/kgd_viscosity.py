@@ -11,7 +11,8 @@ Reference (hfcoupled/analytical.py, through hfcoupled/verification.py): the M ve
 at the same fluid volume, over the second half of the run. Tolerances from issue #4 (M
 vertex, K_m <= 0.5, impermeable): l within 5 %, w(0) within 5 %, p(0) within 10 %.
 
-    .venv/bin/python benchmarks/kgd_viscosity.py   # ~1 h on one core
+    .venv/bin/python benchmarks/kgd_viscosity.py   # ~1 h on one core; progress in
+                                                   # out/.kgd_viscosity.partial/timeseries.csv
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ CASE = "benchmarks/cases/kgd_m_vertex.toml"
 def compute(jobs: int) -> dict:
     started = time.perf_counter()
     out, = C.run_specs([{"name": "M vertex, h = ℓ = 1 cm", "case": CASE, "columns": COLUMNS,
-                         "fracture": True, "set": {}}], jobs, label=NAME)
+                         "fracture": True, "set": {}, "output": f"out/{NAME}"}], jobs,
+                       label=NAME)
     run = digest(out)
     return {"benchmark": NAME, "machine": C.machine(), "versions": run["versions"],
             "wall_s": time.perf_counter() - started, "case": CASE, "runs": [run],
