@@ -23,7 +23,8 @@ PERFORMANCE = C.ROOT / "docs" / "performance.md"
 #: summary table: check, threshold, measured, met, section), ``validation_section(res) -> str``
 #: and ``performance_section(res) -> str``; ``res`` is the benchmark's JSON result or None.
 SECTION_MODULES = ["damage_bar", "griffith", "nonlocal_kernels", "heterogeneity_statistics",
-                   "sneddon", "band_compliance", "kgd", "kgd_toughness", "kgd_leakoff"]
+                   "sneddon", "band_compliance", "kgd", "kgd_toughness", "kgd_viscosity",
+                   "kgd_leakoff"]
 
 
 def section_modules():
