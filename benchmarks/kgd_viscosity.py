@@ -23,7 +23,7 @@ import sys
 import time
 
 import _common as C
-from kgd import COLUMNS, digest, plot_runs
+from kgd import COLUMNS, digest, plot_run
 
 NAME = "kgd_viscosity"
 #: (run name, case file, output directory)
@@ -47,10 +47,17 @@ def compute(jobs: int) -> dict:
 
 
 def plot(res: dict) -> None:
-    """l, w(0), p(0) of both runs, each against its vertex."""
-    plot_runs(NAME, res["runs"], lambda r: r["solution"], "t + V0/Q0 [s]",
-              "KGD M vertices in a weak band, h = ℓ = 1 cm: Newtonian (500 cP) and power law "
-              "(n = 0.8)")
+    """One row per run: l, w(0), p(0) against its own vertex."""
+    plt = C.pyplot()
+    runs = res["runs"]
+    fig, axes = plt.subplots(len(runs), 3, figsize=(13, 3.4 * len(runs)), squeeze=False)
+    for row, run in zip(axes, runs):
+        plot_run(row, run, 0, f"{run['solution']} vertex", run["name"], "t + V0/Q0 [s]")
+        row[0].legend(fontsize=7)
+        row[0].set_title(run["name"], fontsize=9)
+    fig.suptitle("KGD M vertices in a weak band, h = ℓ = 1 cm")
+    fig.tight_layout()
+    C.save_figure(fig, f"{NAME}.png")
 
 
 def main(argv=None) -> int:

@@ -148,6 +148,38 @@ def test_one_pass_staggering_converges_to_the_iterated(transition):
     assert length == pytest.approx(iterated, rel=0.015)
 
 
+M_VERTEX = Path(__file__).resolve().parents[1] / "benchmarks" / "cases" / "kgd_m_vertex.toml"
+
+
+def test_a_viscous_crack_in_a_weak_band_approaches_the_m_vertex():
+    """benchmarks/cases/kgd_m_vertex.toml coarse: ℓ = h = 3 cm (l/ℓ = 67 to 79), 30 s of its
+    100, Δt <= 1.5 s; K_m = 0.42, 500 cP, the crack in a weak band on its line,
+    damage.staggering = "one_pass" (benchmarks/kgd_viscosity.py runs the case at h = ℓ = 1 cm
+    at the issue's tolerances). Its initial crack is 50 % longer than the M vertex at its
+    fluid volume, and the run approaches the vertex: at t = 30 s l, w(0) and p(0) are within
+    10 % of it (measured 7.5, 6.4, 5.2 %, 1 rank) and l's error has fallen over the second
+    half (from 15.5 %); the crack stays on its line (Γ_h's length is l at every step: no
+    branch, which without the band grew from its tip under the suction, docs/validation.md);
+    the fluid is conserved."""
+    run = hfcoupled.run(config.load(M_VERTEX, [
+        "damage.length_scale=0.03", "time.end=30", "time.dt_max=1.5", "output.plots=false",
+        "domain.refinements=[{start = [0.0, 64.0], end = [4.2, 64.0], mesh_size = 0.03, "
+        "width = 0.09, embed = true}]"]), quiet=True)
+    ts, summary = run.timeseries, run.summary["verification"]
+    assert summary["regime"] == "M vertex"
+    assert summary["dimensionless_toughness_K_m"] == pytest.approx(0.418, abs=1e-3)
+    final, reference = summary["final"], summary["final_reference"]
+    for key in ("half_length", "inlet_opening", "inlet_net_pressure"):
+        assert final[key] == pytest.approx(reference[key], rel=0.10), key
+    t = np.asarray(ts.column("time"))
+    error = np.asarray(ts.column("half_length")) / np.asarray(
+        ts.column("half_length_reference")) - 1
+    late = t >= 0.5 * t[-1]
+    assert error[late][-1] < error[late][0]
+    assert np.allclose(ts.column("fracture_length"), ts.column("half_length"), rtol=0.01)
+    assert np.abs(ts.column("mass_balance_error")).max() < 1e-3
+
+
 def test_split_active_set_follows_the_plain_newton(transition):
     """solver.split_active_set over the demo's first 8 s: its Newton solves with the split's
     cell states frozen reach the plain Newton's (the module's run) l(t) and p_well(t) within
