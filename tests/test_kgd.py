@@ -152,19 +152,19 @@ M_VERTEX = Path(__file__).resolve().parents[1] / "benchmarks" / "cases" / "kgd_m
 
 
 def test_a_viscous_crack_in_a_weak_band_approaches_the_m_vertex():
-    """benchmarks/cases/kgd_m_vertex.toml coarse: ℓ = h = 3 cm (l/ℓ = 67 to 79), 30 s of its
-    100, Δt <= 1.5 s; K_m = 0.42, 500 cP, the crack in a weak band on its line,
+    """benchmarks/cases/kgd_m_vertex.toml coarse: ℓ = h = 4 cm (l/ℓ = 50 to 60), 30 s of its
+    100, Δt <= 2 s; K_m = 0.42, 500 cP, the crack in a weak band on its line,
     damage.staggering = "one_pass" (benchmarks/kgd_viscosity.py runs the case at h = ℓ = 1 cm
     at the issue's tolerances). Its initial crack is 50 % longer than the M vertex at its
     fluid volume, and the run approaches the vertex: at t = 30 s l, w(0) and p(0) are within
-    10 % of it (measured 7.5, 6.4, 5.2 %, 1 rank) and l's error has fallen over the second
-    half (from 15.5 %); the crack stays on its line (Γ_h's length is l at every step: no
-    branch, which without the band grew from its tip under the suction, docs/validation.md);
-    the fluid is conserved."""
+    10 % of it (measured 8.7, 6.1, 4.6 %, 1 rank; 7.5, 6.4, 5.2 % at ℓ = h = 3 cm) and l's
+    error has fallen over the second half (from 15.4 %); the crack stays on its line (Γ_h's
+    length is l at every step: no branch, which without the band grew from its tip under
+    the suction, docs/validation.md); the fluid is conserved."""
     run = hfcoupled.run(config.load(M_VERTEX, [
-        "damage.length_scale=0.03", "time.end=30", "time.dt_max=1.5", "output.plots=false",
-        "domain.refinements=[{start = [0.0, 64.0], end = [4.2, 64.0], mesh_size = 0.03, "
-        "width = 0.09, embed = true}]"]), quiet=True)
+        "damage.length_scale=0.04", "time.end=30", "time.dt_max=2", "output.plots=false",
+        "domain.refinements=[{start = [0.0, 64.0], end = [4.2, 64.0], mesh_size = 0.04, "
+        "width = 0.12, embed = true}]"]), quiet=True)
     ts, summary = run.timeseries, run.summary["verification"]
     assert summary["regime"] == "M vertex"
     assert summary["dimensionless_toughness_K_m"] == pytest.approx(0.418, abs=1e-3)
