@@ -515,7 +515,8 @@ class HydraulicFracture(Poroelasticity):
         u = ufl.split(self.state)[0]
         grad_d = ufl.grad(self.damage)
         weight = ufl.sqrt(ufl.inner(grad_d, grad_d))
-        self._band_weight = fem.form(share * weight * ufl.dx)
+        self._band_forms = fracture.BandForms(self.damage, shares, self.W)  # of M_Γ A
+        self._band_weight = self._band_forms.mass  # ∫ ψ_k |∇d| dx
         self._band_moments = [fem.form(share * weight * u[c] * ufl.dx) for c in range(2)]
         # B of the coupled leak-off's band mean p̄_m (class docstring); C = diag(1/m̄) Pᵀ B
         self._band_pressure = fem.form(
@@ -856,8 +857,8 @@ class HydraulicFracture(Poroelasticity):
                                        getattr(self, "_face_load", None))
                     if m is not None}.values():
             old.destroy()
-        self._opening = gamma.opening_matrix(self.damage, self.W, self.ridge_threshold)
-        self._face_load = gamma.opening_matrix(self.damage, self.W, self.ridge_threshold,
+        self._opening = gamma.opening_matrix(self._band_forms, self.ridge_threshold)
+        self._face_load = gamma.opening_matrix(self._band_forms, self.ridge_threshold,
                                                load=True) if gamma.caps else self._opening
         self._inverse_lumped = gamma.lumped_mass.copy()
         self._inverse_lumped.reciprocal()
@@ -868,13 +869,11 @@ class HydraulicFracture(Poroelasticity):
     def _build_matrix_mean(self):
         """C = diag(1/m̄) Pᵀ B (Γ dofs × state dofs): p̄_m = G C x (class docstring)."""
         gamma = self.gamma
-        band = fem_petsc.assemble_matrix(self._band_pressure)
-        band.assemble()
+        band = self._band_forms.matrix(self._band_pressure)
         # the shares of the stored volume (P̃: with caps, a tip vertex's take the cap ahead
         # of it too): a tip whose fluid front Γ_h drew back close to its neighbour
         # (HydraulicFracture._front) has no bulk of its own in P, and with P its m̄_i was 0
         mean = gamma.load_attribution.transposeMatMult(band)
-        band.destroy()
         weight = gamma.projected(self._band_weight, load=True)  # m̄_i = ∫ ω_i |∇d| dx (m)
         empty = np.flatnonzero(weight.array_r <= 0)
         points = self.comm.allgather(gamma.points[empty].tolist())
@@ -1183,7 +1182,7 @@ class HydraulicFracture(Poroelasticity):
             biot, load, leak = self._leak_blocks(lower)
         nest = PETSc.Mat().createNest([[biot, load], [lower, T]], comm=self.comm)
         out = nest.convert("aij", out=PETSc.Mat() if out is None else out)
-        for m in (nest, T, Tw, flow_on_u, lower, *leak):
+        for m in (nest, flow_on_u, lower, *leak):  # T, Tw are the flow's own
             m.destroy()
         return out
 

@@ -496,6 +496,62 @@ def tip_points(network: Network, points: np.ndarray, damage: fem.Function, thres
     return out
 
 
+class InPlaceAssembler:
+    """Assembles each compiled form into the same PETSc matrix or vector at every call, so
+    that a form whose sparsity is fixed is not given a new matrix each time (creating one
+    costs as much as assembling it). What it returns is overwritten by its next call for
+    that form and must not be destroyed by the caller."""
+
+    def __init__(self):
+        self._assembled: dict[int, PETSc.Mat | PETSc.Vec] = {}
+
+    def matrix(self, form: fem.Form) -> PETSc.Mat:
+        """The bilinear ``form`` assembled at its current coefficients, into its matrix."""
+        matrix = self._assembled.get(id(form))
+        if matrix is None:
+            matrix = self._assembled[id(form)] = fem_petsc.create_matrix(form)
+        matrix.zeroEntries()
+        fem_petsc.assemble_matrix(matrix, form)
+        matrix.assemble()
+        return matrix
+
+    def vector(self, form: fem.Form) -> PETSc.Vec:
+        """The linear ``form`` assembled at its current coefficients into its vector, the
+        owned entries summed over the ranks."""
+        vector = self._assembled.get(id(form))
+        if vector is None:
+            vector = self._assembled[id(form)] = fem_petsc.create_vector(form.function_spaces[0])
+        with vector.localForm() as local:
+            local.set(0.0)
+        fem_petsc.assemble_vector(vector, form)
+        vector.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return vector
+
+
+class BandForms(InPlaceAssembler):
+    """The bulk forms of the aperture operator for one damage field (module docstring, B, C_c,
+    ḡ_c and m̄): ``opening`` −∫ ψ_k u·∇d dx and ``corrections`` ∫ ψ_k |∇d| u_c dx (bilinear,
+    bulk P1 ``shares`` × the displacement of ``state_space``), ``slopes`` ∫ ψ_k ∂_c d dx and
+    ``mass`` ∫ ψ_k |∇d| dx (linear). They are compiled once and reassembled in place at the
+    current d: neither their code nor their sparsity changes as d grows and Γ_h is rebuilt
+    (compiling them and creating their matrices for every solve took a quarter of the KGD
+    demo's time)."""
+
+    def __init__(self, damage: fem.Function, shares: fem.FunctionSpace,
+                 state_space: fem.FunctionSpace):
+        super().__init__()
+        z = ufl.TestFunction(shares)
+        trial = ufl.TrialFunction(state_space)
+        u = ufl.split(trial)[0] if state_space.num_sub_spaces and \
+            state_space.sub(0).num_sub_spaces else trial
+        grad_d = ufl.grad(damage)
+        weight = ufl.sqrt(ufl.inner(grad_d, grad_d))
+        self.opening = fem.form(-z * ufl.inner(u, grad_d) * ufl.dx)
+        self.corrections = [fem.form(z * weight * u[c] * ufl.dx) for c in range(2)]
+        self.slopes = [fem.form(z * grad_d[c] * ufl.dx) for c in range(2)]
+        self.mass = fem.form(z * weight * ufl.dx)
+
+
 class LubricationMesh:
     """Γ_h of a :class:`Network`: the submesh, its P1 space and the aperture operator.
 
@@ -701,10 +757,10 @@ class LubricationMesh:
             out.append(int(self.all_dofs[match[0]]) if len(match) else -1)
         return out
 
-    def opening_matrix(self, damage: fem.Function, state_space: fem.FunctionSpace,
-                       threshold: float, load: bool = False) -> PETSc.Mat:
-        """M_Γ A (Γ dofs × state dofs): row i is L_i w_i (m²) as a function of the state,
-        whose displacement is the first component of ``state_space`` (module docstring);
+    def opening_matrix(self, forms: "BandForms", threshold: float,
+                       load: bool = False) -> PETSc.Mat:
+        """M_Γ A (Γ dofs × state dofs): row i is L_i w_i (m²) as a function of the state
+        (module docstring), from the bulk forms ``forms`` at their current damage;
         ``threshold`` d_c, the least damage on Γ_h, bounds the scale s_i by 1/d_c. Sets
         ``opening_scale`` (s_i, a Γ vector) and, without ``caps``, ``load_scale`` (the same).
 
@@ -712,32 +768,22 @@ class LubricationMesh:
         give the tip vertex the band's cap ahead of it too, and the scale s_i of A but 1 at
         the ends of Γ_h (sets ``load_scale``): the stored volume and the face load (module
         docstring, "Caps"). Without ``caps``, Ã = A: this returns A again."""
-        z = ufl.TestFunction(self.shares)
-        u = ufl.split(ufl.TrialFunction(state_space))[0] if state_space.num_sub_spaces and \
-            state_space.sub(0).num_sub_spaces else ufl.TrialFunction(state_space)
-        grad_d = ufl.grad(damage)
-        weight = ufl.sqrt(ufl.inner(grad_d, grad_d))
         P = self.load_attribution if load else self.attribution
 
-        def projected(form):
-            m = fem_petsc.assemble_matrix(fem.form(form))
-            m.assemble()
-            out = P.transposeMatMult(m)
-            m.destroy()
+        def gathered(vector):
+            out = P.createVecRight()
+            P.multTranspose(vector, out)
             return out
 
-        def shared(form):
-            return self.projected(fem.form(form), load)
-
-        opening = projected(-z * ufl.inner(u, grad_d) * ufl.dx)
-        mass = shared(z * weight * ufl.dx)
+        opening = P.transposeMatMult(forms.matrix(forms.opening))
+        mass = gathered(forms.vector(forms.mass))
         mass_values = mass.getArray()
-        for component in range(2):
-            slope = shared(z * grad_d[component] * ufl.dx)
+        for slope_form, correction_form in zip(forms.slopes, forms.corrections):
+            slope = gathered(forms.vector(slope_form))
             ratio = slope.getArray()
             ratio[:] = np.divide(ratio, mass_values, out=np.zeros_like(ratio),
                                  where=mass_values > 0)
-            correction = projected(z * weight * u[component] * ufl.dx)
+            correction = P.transposeMatMult(forms.matrix(correction_form))
             correction.diagonalScale(slope, None)
             opening.axpy(1.0, correction, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
             correction.destroy()

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import ufl
 from mpi4py import MPI
+from petsc4py import PETSc
 from scipy.spatial import cKDTree
 
 from dolfinx import fem
@@ -162,7 +163,7 @@ def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
     P2 = basix.ufl.element("Lagrange", "triangle", 2, shape=(2,))
     P1 = basix.ufl.element("Lagrange", "triangle", 1)
     W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P1]))
-    opening = gamma.opening_matrix(field.d, W, THRESHOLD)
+    opening = gamma.opening_matrix(fracture.BandForms(field.d, shares, W), THRESHOLD)
     owned = gamma.num_owned
     L = gamma.lumped_mass.array_r[:owned]
     interior = np.abs(gamma.points[:owned, 0] - 0.5) < 0.2 - 2 * ELL
@@ -185,6 +186,41 @@ def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
         if translation == (0.0, 0.0):
             untranslated = w
     assert np.allclose(w, untranslated, rtol=1e-9, atol=0)
+
+
+def test_the_aperture_operator_reassembled_in_place_is_a_fresh_one(comm):
+    """BandForms keeps its compiled forms and assembles into the same matrices and vectors at
+    every build: after d changes, the operator it gives must equal one from new forms (a
+    stale entry left from the previous d, or a pattern too small for the new one, would
+    differ)."""
+    segment = ((0.3, 0.5), (0.7, 0.5))
+    field, network = extract(comm, [segment], [(0.5, 0.5)])
+    msh = field.space.mesh
+    shares = fem.functionspace(msh, ("Lagrange", 1))
+    gamma = fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares)
+    P2 = basix.ufl.element("Lagrange", "triangle", 2, shape=(2,))
+    P1 = basix.ufl.element("Lagrange", "triangle", 1)
+    W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P1]))
+    forms = fracture.BandForms(field.d, shares, W)
+    first = gamma.opening_matrix(forms, THRESHOLD)
+    x = field.space.tabulate_dof_coordinates()
+    field.d.x.array[:] *= 1.0 + 0.5 * np.sin(7 * x[:, 0]) ** 2  # another d, same support
+    field.d.x.array[:] = np.minimum(field.d.x.array, 1.0)
+    reused = gamma.opening_matrix(forms, THRESHOLD)
+    fresh = gamma.opening_matrix(fracture.BandForms(field.d, shares, W), THRESHOLD)
+    state = fem.Function(W)
+    state.x.array[:] = np.cos(3 * np.arange(state.x.array.size))
+    results = []
+    for matrix in (first, reused, fresh):
+        out = matrix.createVecLeft()
+        matrix.mult(state.x.petsc_vec, out)
+        results.append(out)
+    scale = fresh.norm()
+    assert scale > 0
+    reused.axpy(-1.0, fresh, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+    assert reused.norm() <= 1e-13 * scale
+    results[0].axpy(-1.0, results[2])
+    assert results[0].norm() > 1e-3 * results[2].norm()  # d's change did change it
 
 
 def test_the_network_only_grows_from_a_previous_one(comm):
