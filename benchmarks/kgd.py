@@ -15,7 +15,7 @@ K_m >= 4), at the phase-field crack's toughness on the mesh, K_eff = K_IC sqrt(1
 the same fluid volume (t_eff = t + V_0/Q0) over the second half of each run. Tolerances from
 issue #4: transition l 5 %, w(0) 10 %; K vertex (K_m >= 4) l 3 %, w(0) and p(0) 5 %. The
 demo (500 cP, h = ℓ = 1 cm) also runs on 2 ranks: l(t) within 1 % of the 1-rank run (issue
-#4), and gives the cost split of docs/performance.md.
+#4); the demo's cost split is benchmarks/kgd_cost.py's.
 
 The final state of each run is also checked against LEFM with its own pressure (lefm_check):
 the stress intensity it grows at against K_eff, and its inlet opening against a sharp crack's
@@ -53,10 +53,9 @@ COLUMNS = ["time", "effective_time", "half_length", "half_length_reference",
            "staggered_iterations", "cutbacks", "mass_balance_error", "dt"]
 
 
-def spec(label: str, viscosity: float, resolution: str, overrides: dict,
-         timers: bool = False) -> dict:
+def spec(label: str, viscosity: float, resolution: str, overrides: dict) -> dict:
     return {"name": f"{label}, {resolution}", "case": CASE, "columns": COLUMNS,
-            "timers": timers, "fracture": True,
+            "fracture": True,
             "set": {"fluid.viscosity": viscosity, **overrides}}
 
 
@@ -133,7 +132,7 @@ def digest(out: dict) -> dict:
     return {"name": out["name"], "ranks": out["ranks"], "dofs": out["summary"]["dofs"],
             "versions": out["versions"], "lefm": lefm_check(out),
             "toughness_factor": v["toughness_factor"],
-            "wall_s": out["wall_s"], "split_s": out.get("split_s"),
+            "wall_s": out["wall_s"],
             "K_m": v["dimensionless_toughness_K_m"],
             "K_m_effective": v["effective_dimensionless_toughness_K_m"],
             "regime": v["regime"], "solution": v["solution"], "errors": v["errors"],
@@ -157,7 +156,7 @@ def rank_difference(one: dict, two: dict) -> float:
 def compute(jobs: int) -> dict:
     started = time.perf_counter()
     grid = [(j, k) for j in range(len(RESOLUTIONS)) for k in range(len(CASES))]
-    specs = [spec(*CASES[k], *RESOLUTIONS[j], timers=(k == 0 and j == 0)) for j, k in grid]
+    specs = [spec(*CASES[k], *RESOLUTIONS[j]) for j, k in grid]
     # the costliest first (the finer mesh, then the thinner fluid: its stick-slip growth takes
     # the most steps), so that the longest run does not start last with the other core idle
     order = sorted(range(len(grid)), key=lambda i: (-grid[i][0], CASES[grid[i][1]][1]))
@@ -169,7 +168,7 @@ def compute(jobs: int) -> dict:
     parallel = None
     if launcher is not None:  # the demo
         (label, mu), (resolution, overrides) = CASES[0], RESOLUTIONS[0]
-        out = C.run_specs([spec(label, mu, resolution + ", 2 ranks", overrides, timers=True)],
+        out = C.run_specs([spec(label, mu, resolution + ", 2 ranks", overrides)],
                           1, launcher=launcher + ["-n", "2"], label=NAME)[0]
         parallel = digest(out)
         parallel["difference_from_1_rank"] = rank_difference(runs[0], parallel)

@@ -24,7 +24,7 @@ PERFORMANCE = C.ROOT / "docs" / "performance.md"
 #: and ``performance_section(res) -> str``; ``res`` is the benchmark's JSON result or None.
 SECTION_MODULES = ["damage_bar", "griffith", "nonlocal_kernels", "heterogeneity_statistics",
                    "sneddon", "band_compliance", "kgd", "kgd_toughness", "kgd_viscosity",
-                   "kgd_leakoff"]
+                   "kgd_leakoff", "kgd_cost"]
 
 
 def section_modules():

@@ -21,7 +21,7 @@ import _common as C
 BENCHMARKS = ["terzaghi_convergence", "terzaghi_time_order", "mandel_convergence",
               "early_time_oscillation", "damage_bar", "griffith", "nonlocal_kernels",
               "heterogeneity_statistics", "sneddon", "band_compliance", "kgd", "kgd_toughness",
-              "kgd_viscosity", "kgd_leakoff", "solver_performance"]
+              "kgd_viscosity", "kgd_leakoff", "kgd_cost", "solver_performance"]
 
 
 def main(argv=None) -> int:
