@@ -151,18 +151,24 @@ def test_the_flow_sees_no_aperture_at_the_tips(comm):
     assert integral(flow.mobility()) > 0  # w_0 keeps it conducting at the tips
 
 
-def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
-    """u = (0, c (y − y_0)) on a band along y = y_0, plus any translation: −∫ ω_i u·∇d dx =
-    c ∫ ω_i d dx by parts, so w_i = c ∫ d dn = c 4ℓ/3 for the AT1 profile at every vertex
-    2ℓ away from the drawn tips; a translation must not change it (to round-off)."""
-    segment = ((0.3, 0.5), (0.7, 0.5))
-    field, network = extract(comm, [segment], [(0.5, 0.5)])
+def straight_band(comm):
+    """A band along y = 0.5 from x = 0.3 to 0.7 with its well at the middle: (the damage
+    field, its Γ_h, the bulk P1 space of the shares, the (P2 displacement, P1 pressure)
+    state space)."""
+    field, network = extract(comm, [((0.3, 0.5), (0.7, 0.5))], [(0.5, 0.5)])
     msh = field.space.mesh
     shares = fem.functionspace(msh, ("Lagrange", 1))
     gamma = fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares)
     P2 = basix.ufl.element("Lagrange", "triangle", 2, shape=(2,))
     P1 = basix.ufl.element("Lagrange", "triangle", 1)
-    W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P1]))
+    return field, gamma, shares, fem.functionspace(msh, basix.ufl.mixed_element([P2, P1]))
+
+
+def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
+    """u = (0, c (y − y_0)) on a band along y = y_0, plus any translation: −∫ ω_i u·∇d dx =
+    c ∫ ω_i d dx by parts, so w_i = c ∫ d dn = c 4ℓ/3 for the AT1 profile at every vertex
+    2ℓ away from the drawn tips; a translation must not change it (to round-off)."""
+    field, gamma, shares, W = straight_band(comm)
     opening = gamma.opening_matrix(fracture.BandForms(field.d, shares, W), THRESHOLD)
     owned = gamma.num_owned
     L = gamma.lumped_mass.array_r[:owned]
@@ -193,14 +199,7 @@ def test_the_aperture_operator_reassembled_in_place_is_a_fresh_one(comm):
     every build: after d changes, the operator it gives must equal one from new forms (a
     stale entry left from the previous d, or a pattern too small for the new one, would
     differ)."""
-    segment = ((0.3, 0.5), (0.7, 0.5))
-    field, network = extract(comm, [segment], [(0.5, 0.5)])
-    msh = field.space.mesh
-    shares = fem.functionspace(msh, ("Lagrange", 1))
-    gamma = fracture.LubricationMesh(network, field.space, 2 * ELL + 2 * H, shares)
-    P2 = basix.ufl.element("Lagrange", "triangle", 2, shape=(2,))
-    P1 = basix.ufl.element("Lagrange", "triangle", 1)
-    W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P1]))
+    field, gamma, shares, W = straight_band(comm)
     forms = fracture.BandForms(field.d, shares, W)
     first = gamma.opening_matrix(forms, THRESHOLD)
     x = field.space.tabulate_dof_coordinates()
