@@ -46,8 +46,20 @@ def performance_section(res) -> str:
                 for solver in dict.fromkeys(r["solver"] for r in runs)
                 if (solver, 1) in by and (solver, 2) in by]
     if speedups:
-        out.append("Speed-up on 2 ranks (1-rank wall time over 2-rank): "
-                   + ", ".join(speedups) + ".\n")
+        text = "Speed-up on 2 ranks (1-rank wall time over 2-rank): " + ", ".join(speedups) + "."
+        if ("mumps", 1) in by and ("mumps", 2) in by:
+            one, two = by["mumps", 1]["split_s"], by["mumps", 2]["split_s"]
+            text += (f" With MUMPS the assembly takes {two['assembly']:.0f} s on 2 ranks "
+                     f"against {one['assembly']:.0f} s on 1, the aperture operator "
+                     f"{two['aperture operator']:.0f} s against {one['aperture operator']:.0f} "
+                     f"s, the linear solves {two['linear solve + rest of Newton']:.0f} s "
+                     f"against {one['linear solve + rest of Newton']:.0f} s")
+            main = ["assembly", "aperture operator", "linear solve + rest of Newton"]
+            if all(two[p] >= one[p] for p in main):
+                text += (f": on this {by['mumps', 1]['dofs']}-dof mesh none of them gets "
+                         "faster on 2 ranks (why the assembly does not is not investigated)")
+            text += "."
+        out.append(text + "\n")
     out.append(figure(NAME, "KGD demo: cost split of each run"))
     out.append(measured(res))
     return "\n".join(out)
