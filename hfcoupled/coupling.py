@@ -640,8 +640,16 @@ class HydraulicFracture(Poroelasticity):
             flow.pressure.x.array[:] = self.initial_pressure(gamma.points) \
                 - self.initial_pore_pressure
             flow.previous_pressure.x.array[:] = flow.pressure.x.array
+        self._discard(old_gamma, old_flow)
         self._create_snes()
         return True
+
+    @staticmethod
+    def _discard(gamma: fracture.LubricationMesh | None, flow: ReynoldsFlow | None) -> None:
+        """Destroy the PETSc objects of a replaced Γ_h and its flow (collective)."""
+        for replaced in (flow, gamma):
+            if replaced is not None:
+                replaced.destroy()
 
     def _lubrication(self, network: fracture.Network, positions: np.ndarray):
         """Γ_h of ``network`` with its vertices at ``positions`` (m), and the flow on it."""
@@ -1382,7 +1390,9 @@ class HydraulicFracture(Poroelasticity):
         super().restore_checkpoint(stored)
         saved = stored["fracture"]
         network = fracture.restored_network(saved["network"], self.damage.function_space)
+        old_gamma, old_flow = self.gamma, self.flow
         self.gamma, self.flow = gamma, flow = self._lubrication(network, saved["positions"])
+        self._discard(old_gamma, old_flow)
         self._smoothed, self._fronts = None, []
         self._build_operators()
         n = gamma.num_owned

@@ -500,10 +500,19 @@ class InPlaceAssembler:
     """Assembles each compiled form into the same PETSc matrix or vector at every call, so
     that a form whose sparsity is fixed is not given a new matrix each time (creating one
     costs as much as assembling it). What it returns is overwritten by its next call for
-    that form and must not be destroyed by the caller."""
+    that form and must not be destroyed by the caller; its owner calls :meth:`destroy`."""
 
     def __init__(self):
         self._assembled: dict[int, PETSc.Mat | PETSc.Vec] = {}
+
+    def destroy(self) -> None:
+        """Destroy the matrices and vectors (collective). A parallel PETSc object left to
+        Python's garbage collector is only stashed by petsc4py until a collective clean-up of
+        its communicator, which holds an MPI context id meanwhile: one per rebuild of Γ_h
+        exhausted MPICH's context ids in the 2-rank test suite."""
+        for obj in self._assembled.values():
+            obj.destroy()
+        self._assembled.clear()
 
     def matrix(self, form: fem.Form) -> PETSc.Mat:
         """The bilinear ``form`` assembled at its current coefficients, into its matrix."""
@@ -648,6 +657,16 @@ class LubricationMesh:
         self.attribution = self._attribution(self.reach)
         self.load_attribution = self._attribution(self.reach, ahead_too=True) if self.caps \
             else self.attribution
+
+    def destroy(self) -> None:
+        """Destroy this Γ_h's PETSc objects (collective), when it is replaced
+        (:meth:`InPlaceAssembler.destroy` says why)."""
+        owned = (self.lumped_mass, self.attribution, self.load_attribution,
+                 getattr(self, "opening_scale", None), getattr(self, "load_scale", None))
+        for obj in {id(m): m for m in owned if m is not None}.values():
+            obj.destroy()
+        self.lumped_mass = self.attribution = self.load_attribution = None
+        self.opening_scale = self.load_scale = None
 
     @property
     def length(self) -> float:

@@ -183,6 +183,13 @@ class ReynoldsFlow:
         self._stabilizing_vector = fem_petsc.create_vector(space)
         self._matrices = InPlaceAssembler()  # of jacobians
 
+    def destroy(self) -> None:
+        """Destroy this flow's PETSc objects (collective), when Γ_h is replaced
+        (fracture.InPlaceAssembler.destroy says why)."""
+        self._matrices.destroy()
+        for vector in (self._flux_vector, self._stabilizing_vector):
+            vector.destroy()
+
     @property
     def lumped(self) -> np.ndarray:
         """L_i (m) at the owned vertices, of Γ_h's current geometry."""
