@@ -1190,7 +1190,7 @@ class HydraulicFracture(Poroelasticity):
             biot, load, leak = self._leak_blocks(lower)
         nest = PETSc.Mat().createNest([[biot, load], [lower, T]], comm=self.comm)
         out = nest.convert("aij", out=PETSc.Mat() if out is None else out)
-        for m in (nest, flow_on_u, lower, *leak):  # T, Tw are the flow's own
+        for m in (nest, T, Tw, flow_on_u, lower, *leak):
             m.destroy()
         return out
 

@@ -497,21 +497,25 @@ def tip_points(network: Network, points: np.ndarray, damage: fem.Function, thres
 
 
 class InPlaceAssembler:
-    """Assembles each compiled form into the same PETSc matrix or vector at every call, so
+    """Assembles each compiled bilinear form into the same PETSc matrix at every call, so
     that a form whose sparsity is fixed is not given a new matrix each time (creating one
     costs as much as assembling it). What it returns is overwritten by its next call for
-    that form and must not be destroyed by the caller; its owner calls :meth:`destroy`."""
+    that form and must not be destroyed by the caller.
+
+    The matrices live on the form's mesh communicator and die with this object: a parallel
+    PETSc object that Python collects is only stashed by petsc4py until a collective
+    clean-up of its communicator, which nothing calls, and the stash holds an MPI context
+    id. Keep these objects to one per run (a cached matrix per rebuild of Γ_h, or cached
+    vectors on their spaces' communicators, exhausted MPICH's context ids in the 2-rank
+    test suite); :meth:`destroy` frees them at once."""
 
     def __init__(self):
-        self._assembled: dict[int, PETSc.Mat | PETSc.Vec] = {}
+        self._assembled: dict[int, PETSc.Mat] = {}
 
     def destroy(self) -> None:
-        """Destroy the matrices and vectors (collective). A parallel PETSc object left to
-        Python's garbage collector is only stashed by petsc4py until a collective clean-up of
-        its communicator, which holds an MPI context id meanwhile: one per rebuild of Γ_h
-        exhausted MPICH's context ids in the 2-rank test suite."""
-        for obj in self._assembled.values():
-            obj.destroy()
+        """Destroy the matrices (collective)."""
+        for matrix in self._assembled.values():
+            matrix.destroy()
         self._assembled.clear()
 
     def matrix(self, form: fem.Form) -> PETSc.Mat:
@@ -524,27 +528,15 @@ class InPlaceAssembler:
         matrix.assemble()
         return matrix
 
-    def vector(self, form: fem.Form) -> PETSc.Vec:
-        """The linear ``form`` assembled at its current coefficients into its vector, the
-        owned entries summed over the ranks."""
-        vector = self._assembled.get(id(form))
-        if vector is None:
-            vector = self._assembled[id(form)] = fem_petsc.create_vector(form.function_spaces[0])
-        with vector.localForm() as local:
-            local.set(0.0)
-        fem_petsc.assemble_vector(vector, form)
-        vector.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        return vector
-
 
 class BandForms(InPlaceAssembler):
     """The bulk forms of the aperture operator for one damage field (module docstring, B, C_c,
     ḡ_c and m̄): ``opening`` −∫ ψ_k u·∇d dx and ``corrections`` ∫ ψ_k |∇d| u_c dx (bilinear,
     bulk P1 ``shares`` × the displacement of ``state_space``), ``slopes`` ∫ ψ_k ∂_c d dx and
-    ``mass`` ∫ ψ_k |∇d| dx (linear). They are compiled once and reassembled in place at the
-    current d: neither their code nor their sparsity changes as d grows and Γ_h is rebuilt
-    (compiling them and creating their matrices for every solve took a quarter of the KGD
-    demo's time)."""
+    ``mass`` ∫ ψ_k |∇d| dx (linear). They are compiled once, and the bilinear ones reassembled
+    in place at the current d: neither their code nor their sparsity changes as d grows and
+    Γ_h is rebuilt (compiling them and creating their matrices for every solve took a
+    quarter of the KGD demo's time)."""
 
     def __init__(self, damage: fem.Function, shares: fem.FunctionSpace,
                  state_space: fem.FunctionSpace):
@@ -660,7 +652,7 @@ class LubricationMesh:
 
     def destroy(self) -> None:
         """Destroy this Γ_h's PETSc objects (collective), when it is replaced
-        (:meth:`InPlaceAssembler.destroy` says why)."""
+        (:class:`InPlaceAssembler` says why)."""
         owned = (self.lumped_mass, self.attribution, self.load_attribution,
                  getattr(self, "opening_scale", None), getattr(self, "load_scale", None))
         for obj in {id(m): m for m in owned if m is not None}.values():
@@ -788,17 +780,11 @@ class LubricationMesh:
         the ends of Γ_h (sets ``load_scale``): the stored volume and the face load (module
         docstring, "Caps"). Without ``caps``, Ã = A: this returns A again."""
         P = self.load_attribution if load else self.attribution
-
-        def gathered(vector):
-            out = P.createVecRight()
-            P.multTranspose(vector, out)
-            return out
-
         opening = P.transposeMatMult(forms.matrix(forms.opening))
-        mass = gathered(forms.vector(forms.mass))
+        mass = self.projected(forms.mass, load)
         mass_values = mass.getArray()
         for slope_form, correction_form in zip(forms.slopes, forms.corrections):
-            slope = gathered(forms.vector(slope_form))
+            slope = self.projected(slope_form, load)
             ratio = slope.getArray()
             ratio[:] = np.divide(ratio, mass_values, out=np.zeros_like(ratio),
                                  where=mass_values > 0)

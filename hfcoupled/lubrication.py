@@ -92,7 +92,7 @@ from petsc4py import PETSc
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 
-from .fracture import InPlaceAssembler, LubricationMesh
+from .fracture import LubricationMesh
 
 RHEOLOGIES = ("newtonian", "power_law")
 #: |∂p/∂s| regularisation of the power-law mobility (Pa/m): k stays finite and positive
@@ -181,12 +181,10 @@ class ReynoldsFlow:
         self.flux_aperture = fem.form(ufl.derivative(flux, self.aperture, trial))
         self._flux_vector = fem_petsc.create_vector(space)
         self._stabilizing_vector = fem_petsc.create_vector(space)
-        self._matrices = InPlaceAssembler()  # of jacobians
 
     def destroy(self) -> None:
-        """Destroy this flow's PETSc objects (collective), when Γ_h is replaced
-        (fracture.InPlaceAssembler.destroy says why)."""
-        self._matrices.destroy()
+        """Destroy this flow's PETSc vectors (collective), when Γ_h is replaced
+        (fracture.InPlaceAssembler says why)."""
         for vector in (self._flux_vector, self._stabilizing_vector):
             vector.destroy()
 
@@ -301,12 +299,11 @@ class ReynoldsFlow:
         return b
 
     def jacobians(self, dt: float, theta: float | None = None) -> tuple[PETSc.Mat, PETSc.Mat]:
-        """(∂R/∂p_f in m²/Pa, ∂/∂w of ∫ k ∂p ∂φ ds in m/s) of the step residual: assembled
-        into this flow's own two matrices, which the next call overwrites (the caller may
-        change but must not destroy them). ∂R/∂p_f includes the coupled leak's Δt λ_L L_i
-        (diagonal); its p̄_m derivative is the coupling's (hfcoupled/coupling.py).
-        ``theta`` as for :meth:`residual`."""
-        T = self._matrices.matrix(self.flux_pressure)
+        """(∂R/∂p_f in m²/Pa, ∂/∂w of ∫ k ∂p ∂φ ds in m/s) of the step residual: assembled.
+        ∂R/∂p_f includes the coupled leak's Δt λ_L L_i (diagonal); its p̄_m derivative is the
+        coupling's (hfcoupled/coupling.py). ``theta`` as for :meth:`residual`."""
+        T = fem_petsc.assemble_matrix(self.flux_pressure)
+        T.assemble()
         T.scale(dt if theta is None else theta)
         if self.leakoff.into_matrix:
             diagonal = T.createVecLeft()
@@ -314,5 +311,10 @@ class ReynoldsFlow:
             T.setDiagonal(diagonal, addv=PETSc.InsertMode.ADD)
             diagonal.destroy()
         if self.stabilizing_pressure is not None:
-            T.axpy(1.0, self._matrices.matrix(self.stabilizing_pressure))  # same sparsity
-        return T, self._matrices.matrix(self.flux_aperture)
+            S = fem_petsc.assemble_matrix(self.stabilizing_pressure)
+            S.assemble()
+            T.axpy(1.0, S)  # same sparsity (P1 on Γ_h)
+            S.destroy()
+        Tw = fem_petsc.assemble_matrix(self.flux_aperture)
+        Tw.assemble()
+        return T, Tw

@@ -195,9 +195,9 @@ def test_aperture_of_a_uniform_stretch_is_its_band_integral(comm):
 
 
 def test_the_aperture_operator_reassembled_in_place_is_a_fresh_one(comm):
-    """BandForms keeps its compiled forms and assembles into the same matrices and vectors at
-    every build: after d changes, the operator it gives must equal one from new forms (a
-    stale entry left from the previous d, or a pattern too small for the new one, would
+    """BandForms keeps its compiled forms and assembles into the same matrices at every
+    build: after d changes, the operator it gives must equal one from new forms (a stale
+    entry left from the previous d, or a pattern too small for the new one, would
     differ)."""
     field, gamma, shares, W = straight_band(comm)
     forms = fracture.BandForms(field.d, shares, W)
